@@ -1,0 +1,4 @@
+# The library the robot runs: one static library per area, lowest first.
+add_subdirectory(src/base)
+add_subdirectory(src/image)
+add_subdirectory(src/klt)

@@ -1,0 +1,4 @@
+# otsv/base: atomic output files, input errors, progress lines.
+otsv_add_test(base_test
+  SOURCES atomic_file_test.cc error_test.cc progress_test.cc
+  DEPS otsv::base)

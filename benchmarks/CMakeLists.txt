@@ -1,0 +1,4 @@
+# Google Benchmark micro-benchmarks (not run by ctest: timings are not tests).
+add_executable(klt_benchmark klt_benchmark.cc)
+target_link_libraries(klt_benchmark PRIVATE otsv::klt otsv::image benchmark::benchmark
+                      opencv_video opencv_imgproc)

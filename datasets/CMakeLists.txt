@@ -1,0 +1,15 @@
+# Readers for the public data sets (and, later, the simulator in sim/).
+otsv_add_library(datasets
+  INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include"
+  SOURCES
+    src/data_root.cc
+    src/image_files.cc
+    src/otb_sequence.cc
+    src/place_pairs.cc
+    src/text_util.cc
+    src/vpr_corridor.cc
+    src/yolo_folder.cc
+  DEPS otsv::base otsv::image opencv_core
+  PRIVATE_DEPS OpenImageIO::OpenImageIO fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(otsv_datasets PRIVATE
+  OTSV_DEFAULT_DATA_ROOT="${OTSV_DEFAULT_DATA_ROOT}")

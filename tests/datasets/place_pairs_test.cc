@@ -1,0 +1,198 @@
+#include "otsv/datasets/place_pairs.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "otsv/base/error.h"
+#include "test_util.h"
+
+namespace otsv::datasets {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+template <typename F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return "";
+}
+
+class PlacePairsTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("place_pairs"); }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The readers only check that images exist, so empty files do.
+  void Touch(const fs::path& relative) {
+    fs::create_directories((dir_ / relative).parent_path());
+    std::ofstream(dir_ / relative) << "";
+  }
+  void Write(const fs::path& relative, const std::string& text) {
+    fs::create_directories((dir_ / relative).parent_path());
+    std::ofstream(dir_ / relative, std::ios::binary) << text;
+  }
+  void WriteSummerWinter(const std::string& body) {
+    Touch("s/0.jpg");
+    Touch("w/0.jpg");
+    Touch("s/1.jpg");
+    Touch("w/1.jpg");
+    Write("pairs.csv", "place,summer_image,winter_image,dx_px,dy_px\n" + body);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(PlacePairsTest, ReadsSummerWinterCsv) {
+  WriteSummerWinter("0,s/0.jpg,w/0.jpg,-109,-27\n1, s/1.jpg , w/1.jpg,12.5,+3\n\n");
+  const auto pairs = ReadGriefFolder(dir_);
+  ASSERT_EQ(pairs.size(), 2u);
+  EXPECT_EQ(pairs[0].place, "0");
+  EXPECT_EQ(pairs[0].image_a, dir_ / "s/0.jpg");
+  EXPECT_EQ(pairs[0].image_b, dir_ / "w/0.jpg");
+  EXPECT_EQ(pairs[0].dx_px, -109.0);
+  ASSERT_TRUE(pairs[0].dy_px.has_value());
+  EXPECT_EQ(*pairs[0].dy_px, -27.0);
+  EXPECT_EQ(pairs[1].dx_px, 12.5);
+  EXPECT_EQ(*pairs[1].dy_px, 3.0);
+}
+
+TEST_F(PlacePairsTest, BadCsvLineNamesFileAndLine) {
+  WriteSummerWinter("0,s/0.jpg,w/0.jpg,-109,-27\n1,s/1.jpg,w/1.jpg,twelve,3\n");
+  const std::string message = InputErrorOf([&] { ReadGriefPairsCsv(dir_ / "pairs.csv"); });
+  EXPECT_THAT(message, HasSubstr("pairs.csv:3: dx_px 'twelve' is not a number"));
+}
+
+TEST_F(PlacePairsTest, CsvErrors) {
+  WriteSummerWinter("0,s/0.jpg,w/0.jpg,-109\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("pairs.csv:2: expected 5"));
+  WriteSummerWinter("0,s/0.jpg,w/missing.jpg,1,2\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }),
+              HasSubstr("pairs.csv:2: winter_image not found"));
+  WriteSummerWinter("0,s/0.jpg,w/0.jpg,1,2\n0,s/1.jpg,w/1.jpg,1,2\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }),
+              HasSubstr("pairs.csv:3: place '0' listed twice"));
+  WriteSummerWinter("");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("no pairs"));
+  Write("pairs.csv", "place,a,b,dx,dy\n0,s/0.jpg,w/0.jpg,1,2\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("pairs.csv:1: header"));
+}
+
+TEST_F(PlacePairsTest, FolderWithNeitherLayoutThrows) {
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("neither pairs.csv"));
+}
+
+class GriefMonthlyTest : public PlacePairsTest {
+ protected:
+  void MakeImages(int months, int places) {
+    for (int m = 1; m <= months; ++m) {
+      for (int p = 1; p <= places; ++p) {
+        char name[16];
+        std::snprintf(name, sizeof(name), "%02d%02d.jpg", m, p);
+        Touch(fs::path("images") / name);
+      }
+    }
+  }
+};
+
+TEST_F(GriefMonthlyTest, PairsEachMonthWithMonthOne) {
+  MakeImages(3, 2);
+  Write("ground_truth/angles.txt", "0 10 -20 \n0\t5\t7\n");
+  const auto pairs = ReadGriefFolder(dir_);
+  ASSERT_EQ(pairs.size(), 4u);
+  EXPECT_EQ(pairs[0].place, "01");
+  EXPECT_EQ(pairs[0].image_a, dir_ / "images/0101.jpg");
+  EXPECT_EQ(pairs[0].image_b, dir_ / "images/0201.jpg");
+  EXPECT_EQ(pairs[0].dx_px, 10.0);
+  EXPECT_FALSE(pairs[0].dy_px.has_value());
+  EXPECT_EQ(pairs[1].image_b, dir_ / "images/0301.jpg");
+  EXPECT_EQ(pairs[1].dx_px, -20.0);
+  EXPECT_EQ(pairs[3].place, "02");
+  EXPECT_EQ(pairs[3].label, "month 03 vs 01");
+  EXPECT_EQ(pairs[3].image_a, dir_ / "images/0102.jpg");
+  EXPECT_EQ(pairs[3].image_b, dir_ / "images/0302.jpg");
+  EXPECT_EQ(pairs[3].dx_px, 7.0);
+}
+
+TEST_F(GriefMonthlyTest, Errors) {
+  MakeImages(3, 2);
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }), HasSubstr("angles.txt:2: 2 months"));
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5 x\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }),
+              HasSubstr("angles.txt:2: month 03 offset 'x' is not a number"));
+  Write("ground_truth/angles.txt", "3 10 -20\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }),
+              HasSubstr("angles.txt:1: month 01 offset is 3"));
+  Write("ground_truth/angles.txt", "0 1 2\n0 1 2\n0 1 2\n");  // place 03 has no images
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }),
+              HasSubstr("angles.txt:3: image for place 03 month 01 not found"));
+  fs::remove(dir_ / "ground_truth/angles.txt");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }), HasSubstr("angles.txt"));
+}
+
+TEST(GriefRealDataTest, SummerWinter) {
+  OTSV_REQUIRE_DATA("pathfollow/grief_stromovka_summer_winter");
+  const fs::path dir = data_root / "pathfollow/grief_stromovka_summer_winter";
+  const auto pairs = ReadGriefFolder(dir);
+  ASSERT_EQ(pairs.size(), 101u);
+  EXPECT_EQ(pairs[0].dx_px, -109.0);
+  EXPECT_EQ(*pairs[0].dy_px, -27.0);
+  // pairs.csv line 44: 42,season_00/000000042.jpg,season_01/000000042.jpg,163,14
+  EXPECT_EQ(pairs[42].place, "42");
+  EXPECT_EQ(pairs[42].image_a, dir / "season_00/000000042.jpg");
+  EXPECT_EQ(pairs[42].image_b, dir / "season_01/000000042.jpg");
+  EXPECT_EQ(pairs[42].dx_px, 163.0);
+  EXPECT_EQ(*pairs[42].dy_px, 14.0);
+  EXPECT_EQ(pairs[100].dx_px, 15.0);
+}
+
+// Checks the month/place mapping of angles.txt against pairs_vs_month01.csv, which lists
+// the same offsets with explicit file names: a transposed reading would disagree.
+TEST(GriefRealDataTest, MonthlyAgreesWithPairsVsMonth01) {
+  OTSV_REQUIRE_DATA("pathfollow/grief_monthly_stromovka");
+  const fs::path dir = data_root / "pathfollow/grief_monthly_stromovka";
+  const auto pairs = ReadGriefFolder(dir);
+  ASSERT_EQ(pairs.size(), 55u);  // 5 places x months 02..12
+
+  std::map<std::pair<std::string, std::string>, double> expected;  // (image, ref) -> dx
+  std::ifstream csv(dir / "pairs_vs_month01.csv");
+  std::string line;
+  std::getline(csv, line);  // location,month,image,ref_image,dx_px
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::string location, month, image, ref, dx;
+    std::getline(fields, location, ',');
+    std::getline(fields, month, ',');
+    std::getline(fields, image, ',');
+    std::getline(fields, ref, ',');
+    std::getline(fields, dx, ',');
+    if (image != ref) expected[{image, ref}] = std::stod(dx);
+  }
+  ASSERT_EQ(expected.size(), 55u);
+  for (const PlacePair& pair : pairs) {
+    const auto key = std::make_pair(pair.image_b.lexically_relative(dir).string(),
+                                    pair.image_a.lexically_relative(dir).string());
+    ASSERT_EQ(expected.count(key), 1u) << key.first << " vs " << key.second;
+    EXPECT_EQ(pair.dx_px, expected[key]) << key.first;
+  }
+  // angles.txt line 1, month 02: place 01 moved 69 px.
+  EXPECT_EQ(pairs[0].image_b, dir / "images/0201.jpg");
+  EXPECT_EQ(pairs[0].dx_px, 69.0);
+}
+
+}  // namespace
+}  // namespace otsv::datasets

@@ -1,0 +1,51 @@
+#pragma once
+
+// `otsv bench klt`: our illumination-robust KLT tracker (otsv/klt) against OpenCV's
+// cv::calcOpticalFlowPyrLK with matched settings, on real images warped by known motions
+// and brightness changes, so that the true displacement of every feature is known.
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+
+#include "otsv/eval/output.h"
+
+namespace otsv::eval {
+
+struct KltBenchOptions {
+  // Data root holding stereo_flow/ and pathfollow/grief_*; when it is missing (or
+  // use_data is false) a built-in synthetic textured image is used instead.
+  std::filesystem::path data_root;
+  bool use_data = true;
+  // Features per frame and frame size of the timing measurement (issue: 60 at 320x240).
+  int num_features = 60;
+  int width = 320;
+  int height = 240;
+  // Matched settings for both trackers: window 7x7, same pyramid depth.
+  int window_size = 7;
+  int pyramid_levels = 3;
+  // Known warps drawn per source image and per brightness condition.
+  int warps_per_image = 4;
+  // Repeats of the per-frame timing loop.
+  int timing_frames = 200;
+  std::uint32_t seed = 1;
+  // Progress lines ("[i/N] ...") go here; null for none.
+  std::ostream* progress = nullptr;
+
+  bool Check(std::string* error) const;
+};
+
+struct KltBenchResult {
+  Summary summary;
+  CsvTable per_condition{{}};  // one row per brightness condition and tracker
+  CsvTable per_image{{}};      // one row per source image
+  std::string BriefReport() const;
+};
+
+KltBenchResult RunKltBench(const KltBenchOptions& options);
+
+// Writes summary.json, conditions.csv and images.csv into out_dir.
+void WriteKltBench(const KltBenchResult& result, const std::filesystem::path& out_dir);
+
+}  // namespace otsv::eval

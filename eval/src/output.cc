@@ -1,0 +1,101 @@
+#include "otsv/eval/output.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "otsv/base/atomic_file.h"
+#include "otsv/base/error.h"
+
+namespace otsv::eval {
+namespace {
+
+std::string QuoteCell(const std::string& cell) {
+  if (cell.find_first_of(",\"\n\r") == std::string::npos) return cell;
+  std::string out = "\"";
+  for (char c : cell) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void AppendRow(const std::vector<std::string>& cells, std::string* out) {
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i > 0) *out += ',';
+    *out += QuoteCell(cells[i]);
+  }
+  *out += '\n';
+}
+
+}  // namespace
+
+CsvTable::CsvTable(std::vector<std::string> header) : header_(std::move(header)) {}
+
+void CsvTable::AddRow(std::vector<std::string> cells) {
+  if (cells.size() != header_.size()) {
+    throw std::invalid_argument(fmt::format("CSV row has {} cells, header has {}",
+                                            cells.size(), header_.size()));
+  }
+  rows_.push_back(std::move(cells));
+}
+
+std::string CsvTable::ToString() const {
+  std::string out;
+  AppendRow(header_, &out);
+  for (const auto& row : rows_) AppendRow(row, &out);
+  return out;
+}
+
+void CsvTable::Write(const std::filesystem::path& path) const {
+  WriteFileAtomic(path, ToString());
+}
+
+std::string FormatNumber(double value, int digits) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return fmt::format("{:.{}g}", value, digits);
+}
+
+nlohmann::json Summary::ToJson() const {
+  return {{"metrics", metrics}, {"timing", timing}, {"config", config}};
+}
+
+void EnsureOutputDir(const std::filesystem::path& out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir)) {
+    throw InputError(out_dir, "cannot create output folder" +
+                                  (ec ? ": " + ec.message() : std::string()));
+  }
+}
+
+void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary) {
+  WriteFileAtomic(out_dir / "summary.json", summary.ToJson().dump(2) + "\n");
+}
+
+Summary ReadSummary(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open summary");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+  Summary s;
+  for (const char* key : {"metrics", "timing", "config"}) {
+    if (!j.contains(key) || !j[key].is_object()) {
+      throw InputError(path, fmt::format("field '{}' missing or not an object", key));
+    }
+  }
+  s.metrics = j["metrics"];
+  s.timing = j["timing"];
+  s.config = j["config"];
+  return s;
+}
+
+}  // namespace otsv::eval

@@ -1,0 +1,292 @@
+// Runs the built otsv binary and checks exit codes, messages and output files.
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_util.h"
+
+namespace otsv {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+int CountLines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir(std::string("cli_") +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // `args` is pasted into a shell command line; quote paths with Quote().
+  RunResult Run(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string command = Quote(OTSV_BINARY) + " " + args + " >" + Quote(out.string()) +
+                                " 2>" + Quote(err.string()) + " </dev/null";
+    const int status = std::system(command.c_str());
+    RunResult result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = ReadAll(out);
+    result.err = ReadAll(err);
+    fs::remove(out);
+    fs::remove(err);
+    return result;
+  }
+
+  // A result folder as an eval writes it.
+  fs::path MakeResultFolder(const std::string& name, double survival) const {
+    const fs::path folder = dir_ / name;
+    fs::create_directories(folder);
+    nlohmann::json summary = {
+        {"metrics", {{"survival_ours_gain_0_6", survival}, {"median_epe_ours_px", 0.25}}},
+        {"timing", {{"us_per_frame_ours", 812.5}}},
+        {"config", {{"window_size", 7}, {"tracker", "ours"}}}};
+    WriteText(folder / "summary.json", summary.dump(2));
+    WriteText(folder / "conditions.csv",
+              "condition,tracker,survival\n"
+              "gain_0_6,ours,0.9\n"
+              "\"gain,odd\",<b>opencv</b>,0.5\n");
+    return folder;
+  }
+
+  fs::path dir_;
+};
+
+// Every subcommand, with --help: exit 0, usage on stdout, nothing on stderr. (Each run of
+// the binary costs about half a second of library loading, so each checks several things.)
+TEST_F(CliTest, HelpExitsZeroForEverySubcommand) {
+  const std::vector<std::string> commands = {"",      "eval",      "run",    "sim",
+                                             "bench", "bench klt", "report", "version"};
+  for (const std::string& command : commands) {
+    SCOPED_TRACE("otsv " + command + " --help");
+    const RunResult r = Run(command + " --help");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("Usage: otsv " + command), std::string::npos) << r.out;
+    EXPECT_EQ(r.err, "");
+    if (command.empty()) {
+      for (const char* name : {"eval", "run", "sim", "bench", "report", "version"}) {
+        EXPECT_NE(r.out.find(std::string("\n  ") + name + " "), std::string::npos) << name;
+      }
+    } else if (command == "bench klt") {
+      for (const char* flag : {"--out", "--data-root", "--synthetic", "--features", "--width",
+                               "--height", "--window", "--levels", "--warps-per-image",
+                               "--timing-frames", "--seed", "--quiet"}) {
+        EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
+      }
+    } else if (command == "report") {  // --help wins over the missing required --in, --out
+      EXPECT_NE(r.out.find("--in"), std::string::npos);
+    }
+  }
+}
+
+TEST_F(CliTest, UnknownFlagIsAUsageError) {
+  const std::vector<std::string> commands = {
+      "--bogus", "version --bogus", "bench klt --out " + Quote((dir_ / "o").string()) + " --bogus",
+      "report --in x --out y --bogus"};
+  for (const std::string& args : commands) {
+    SCOPED_TRACE(args);
+    const RunResult r = Run(args);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("otsv: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--bogus"), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(CliTest, UnknownSubcommandIsAUsageError) {
+  EXPECT_EQ(Run("frobnicate").exit_code, 2);
+  EXPECT_EQ(Run("bench frobnicate").exit_code, 2);
+  EXPECT_EQ(Run("eval frobnicate").exit_code, 2);
+}
+
+TEST_F(CliTest, MissingRequiredOutIsAUsageError) {
+  const RunResult r = Run("bench klt --synthetic");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("otsv bench klt --help"), std::string::npos) << r.err;
+  EXPECT_EQ(Run("report --in " + Quote(dir_.string())).exit_code, 2);
+}
+
+TEST_F(CliTest, BadValueIsAUsageError) {
+  const fs::path out = dir_ / "o";
+  const RunResult r = Run("bench klt --synthetic --out " + Quote(out.string()) + " --features abc");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("abc"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));  // nothing ran
+  EXPECT_EQ(Run("bench klt --out x --seed -1").exit_code, 2);
+  // Parsed fine, rejected by KltBenchOptions::Check: still a usage error, and nothing ran.
+  const RunResult check = Run("bench klt --synthetic --features 0 --out " + Quote(out.string()));
+  EXPECT_EQ(check.exit_code, 2);
+  EXPECT_NE(check.err.find("--features"), std::string::npos) << check.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(Run("report --in a --out b --max-csv-rows many").exit_code, 2);
+}
+
+TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
+  const RunResult top = Run("");
+  EXPECT_EQ(top.exit_code, 2);
+  EXPECT_NE(top.err.find("Usage"), std::string::npos) << top.err;
+
+  const RunResult bench = Run("bench");
+  EXPECT_EQ(bench.exit_code, 2);
+  EXPECT_NE(bench.err.find("klt"), std::string::npos) << bench.err;
+
+  for (const std::string group : {"eval", "run", "sim"}) {
+    SCOPED_TRACE(group);
+    const RunResult r = Run(group);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("Usage"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no " + group + " subcommands are built in this version"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.out, "");
+  }
+}
+
+TEST_F(CliTest, VersionPrintsVersions) {
+  const RunResult r = Run("version");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("otsv ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("OpenCV"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("CLI11"), std::string::npos) << r.out;
+
+  const RunResult flag = Run("--version");
+  EXPECT_EQ(flag.exit_code, 0);
+  EXPECT_EQ(flag.out.rfind("otsv ", 0), 0u) << flag.out;
+}
+
+TEST_F(CliTest, ReportOnMissingFolderIsARuntimeError) {
+  const fs::path out = dir_ / "report";
+  const RunResult r = Run("report --in /nonexistent --out " + Quote(out.string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("otsv: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(CliTest, ReportOnMalformedSummaryNamesTheFile) {
+  const fs::path folder = dir_ / "bad";
+  fs::create_directories(folder);
+  WriteText(folder / "summary.json", R"({"metrics": {}, "config": {}})");
+  const RunResult r =
+      Run("report --in " + Quote(folder.string()) + " --out " + Quote((dir_ / "o").string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find((folder / "summary.json").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("timing"), std::string::npos) << r.err;
+
+  const fs::path empty = dir_ / "empty";
+  fs::create_directories(empty);
+  const RunResult missing =
+      Run("report --in " + Quote(empty.string()) + " --out " + Quote((dir_ / "o").string()));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find((empty / "summary.json").string()), std::string::npos)
+      << missing.err;
+}
+
+TEST_F(CliTest, ReportWritesIndexHtml) {
+  const fs::path folder = MakeResultFolder("klt_run", 0.8125);
+  const fs::path out = dir_ / "report";
+  const RunResult r = Run("report --in " + Quote(folder.string()) + " --out " + Quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out / "index.html"));
+  const std::string html = ReadAll(out / "index.html");
+  EXPECT_NE(html.find("klt_run"), std::string::npos);
+  EXPECT_NE(html.find("survival_ours_gain_0_6"), std::string::npos);
+  EXPECT_NE(html.find("0.8125"), std::string::npos);
+  EXPECT_NE(html.find("us_per_frame_ours"), std::string::npos);
+  EXPECT_NE(html.find("window_size"), std::string::npos);
+  EXPECT_NE(html.find("conditions.csv"), std::string::npos);
+  EXPECT_NE(html.find("gain,odd"), std::string::npos);
+  EXPECT_NE(html.find("&lt;b&gt;opencv&lt;/b&gt;"), std::string::npos);
+  EXPECT_EQ(html.find("<b>opencv"), std::string::npos);
+  // Offline: nothing fetched from anywhere.
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("src="), std::string::npos);
+  EXPECT_NE(r.out.find("index.html"), std::string::npos) << r.out;
+}
+
+TEST_F(CliTest, ReportOverSeveralFolders) {
+  const fs::path a = MakeResultFolder("run_a", 0.5);
+  const fs::path b = MakeResultFolder("run_b", 0.75);
+  const fs::path out = dir_ / "report";
+  const RunResult r = Run("report --in " + Quote(a.string()) + " " + Quote(b.string()) +
+                          " --out " + Quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = ReadAll(out / "index.html");
+  EXPECT_NE(html.find("run_a"), std::string::npos);
+  EXPECT_NE(html.find("run_b"), std::string::npos);
+  EXPECT_NE(html.find("0.75"), std::string::npos);
+  EXPECT_LT(html.find("run_a"), html.find("run_b"));  // in the order given
+}
+
+// End to end with tiny settings; the lead's regression test runs the full bench.
+TEST_F(CliTest, BenchKltSyntheticWritesSummary) {
+  const fs::path out = dir_ / "klt";
+  const RunResult r = Run("bench klt --synthetic --timing-frames 5 --warps-per-image 1 --quiet "
+                          "--out " + Quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(r.out.empty());  // the brief report
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(ReadAll(out / "summary.json"));
+  for (const char* key : {"survival_ours_gain_0_6", "survival_opencv_gain_0_6",
+                          "survival_ours_gain_1_0", "survival_opencv_gain_1_0",
+                          "median_epe_ours_px", "median_epe_opencv_px"}) {
+    EXPECT_TRUE(summary["metrics"].contains(key)) << key;
+  }
+  for (const char* key : {"us_per_frame_ours", "us_per_frame_opencv", "ratio_ours_over_opencv"}) {
+    EXPECT_TRUE(summary["timing"].contains(key)) << key;
+  }
+  EXPECT_TRUE(fs::exists(out / "conditions.csv"));
+  EXPECT_TRUE(fs::exists(out / "images.csv"));
+
+  // And the report reads what the bench wrote.
+  const RunResult report =
+      Run("report --in " + Quote(out.string()) + " --out " + Quote((dir_ / "r").string()));
+  EXPECT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_NE(ReadAll(dir_ / "r" / "index.html").find("survival_ours_gain_0_6"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace otsv

@@ -1,0 +1,4 @@
+# otsv/eval: the output files every eval and bench writes.
+otsv_add_test(eval_output_test
+  SOURCES output_test.cc
+  DEPS otsv::eval)

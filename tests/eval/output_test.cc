@@ -1,0 +1,165 @@
+#include "otsv/eval/output.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "otsv/base/error.h"
+#include "test_util.h"
+
+namespace otsv::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+class OutputTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(CsvTableTest, HeaderThenRows) {
+  CsvTable table({"name", "value"});
+  table.AddRow({"a", "1"});
+  table.AddRow({"b", "2.5"});
+  EXPECT_EQ(table.ToString(), "name,value\na,1\nb,2.5\n");
+  EXPECT_EQ(table.num_rows(), 2u);
+  EXPECT_EQ(table.header(), (std::vector<std::string>{"name", "value"}));
+}
+
+TEST(CsvTableTest, HeaderOnlyWhenNoRows) {
+  EXPECT_EQ(CsvTable({"x", "y"}).ToString(), "x,y\n");
+}
+
+TEST(CsvTableTest, QuotesCellsWithCommaQuoteOrNewline) {
+  CsvTable table({"text", "plain"});
+  table.AddRow({"a,b", "x"});
+  table.AddRow({"say \"hi\"", "y"});
+  table.AddRow({"two\nlines", "z"});
+  table.AddRow({"cr\r", ""});
+  EXPECT_EQ(table.ToString(),
+            "text,plain\n"
+            "\"a,b\",x\n"
+            "\"say \"\"hi\"\"\",y\n"
+            "\"two\nlines\",z\n"
+            "\"cr\r\",\n");
+}
+
+TEST(CsvTableTest, QuotesHeaderCellsToo) {
+  EXPECT_EQ(CsvTable({"a,b", "c"}).ToString(), "\"a,b\",c\n");
+}
+
+TEST(CsvTableTest, RowSizeMismatchThrows) {
+  CsvTable table({"a", "b"});
+  EXPECT_THROW(table.AddRow({"1"}), std::invalid_argument);
+  EXPECT_THROW(table.AddRow({"1", "2", "3"}), std::invalid_argument);
+  EXPECT_EQ(table.num_rows(), 0u);
+}
+
+TEST_F(OutputTest, CsvTableWritesFile) {
+  CsvTable table({"a"});
+  table.AddRow({"1"});
+  table.Write(dir_ / "t.csv");
+  EXPECT_EQ(ReadAll(dir_ / "t.csv"), "a\n1\n");
+}
+
+TEST(FormatNumberTest, SignificantDigitsAndSpecialValues) {
+  EXPECT_EQ(FormatNumber(0.5), "0.5");
+  EXPECT_EQ(FormatNumber(1.0 / 3.0, 3), "0.333");
+  EXPECT_EQ(FormatNumber(12345678.0, 6), "1.23457e+07");
+  EXPECT_EQ(FormatNumber(std::nan("")), "nan");
+  EXPECT_EQ(FormatNumber(std::numeric_limits<double>::infinity()), "inf");
+  EXPECT_EQ(FormatNumber(-std::numeric_limits<double>::infinity()), "-inf");
+}
+
+TEST_F(OutputTest, SummaryRoundTrip) {
+  Summary summary;
+  summary.metrics["survival"] = 0.875;
+  summary.metrics["count"] = 42;
+  summary.timing["us_per_frame"] = 123.5;
+  summary.config["window"] = 7;
+  summary.config["name"] = "klt";
+  summary.config["nested"] = {{"levels", 3}};
+  WriteSummary(dir_, summary);
+  ASSERT_TRUE(fs::exists(dir_ / "summary.json"));
+  const Summary back = ReadSummary(dir_ / "summary.json");
+  EXPECT_EQ(back.metrics, summary.metrics);
+  EXPECT_EQ(back.timing, summary.timing);
+  EXPECT_EQ(back.config, summary.config);
+  EXPECT_EQ(back.ToJson(), summary.ToJson());
+}
+
+TEST_F(OutputTest, EmptySummaryRoundTrip) {
+  WriteSummary(dir_, Summary{});
+  const Summary back = ReadSummary(dir_ / "summary.json");
+  EXPECT_TRUE(back.metrics.is_object());
+  EXPECT_TRUE(back.metrics.empty());
+}
+
+TEST_F(OutputTest, ReadSummaryMissingTimingNamesField) {
+  const fs::path path = dir_ / "summary.json";
+  WriteText(path, R"({"metrics": {"a": 1}, "config": {}})");
+  try {
+    ReadSummary(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("timing"), std::string::npos) << what;
+    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+  }
+}
+
+TEST_F(OutputTest, ReadSummaryFieldNotAnObject) {
+  const fs::path path = dir_ / "summary.json";
+  WriteText(path, R"({"metrics": [], "timing": {}, "config": {}})");
+  EXPECT_THROW(ReadSummary(path), InputError);
+}
+
+TEST_F(OutputTest, ReadSummaryMalformedJson) {
+  const fs::path path = dir_ / "summary.json";
+  WriteText(path, "{\"metrics\": ");
+  try {
+    ReadSummary(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(OutputTest, ReadSummaryMissingFile) {
+  EXPECT_THROW(ReadSummary(dir_ / "nope.json"), InputError);
+}
+
+TEST_F(OutputTest, EnsureOutputDirCreatesParents) {
+  EnsureOutputDir(dir_ / "a" / "b");
+  EXPECT_TRUE(fs::is_directory(dir_ / "a" / "b"));
+  EnsureOutputDir(dir_ / "a" / "b");  // again: fine
+}
+
+TEST_F(OutputTest, EnsureOutputDirOnAFileThrows) {
+  WriteText(dir_ / "file", "x");
+  EXPECT_THROW(EnsureOutputDir(dir_ / "file"), InputError);
+}
+
+}  // namespace
+}  // namespace otsv::eval

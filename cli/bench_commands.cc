@@ -17,6 +17,7 @@ struct BenchKltArgs {
   eval::KltBenchOptions options;
   std::string out_dir;
   std::string data_root;  // empty: OTSV_DATA, else ../shared/data
+  std::string images_dir;
   bool synthetic = false;
   bool quiet = false;
 };
@@ -25,6 +26,7 @@ int RunBenchKlt(const BenchKltArgs& args) {
   eval::KltBenchOptions options = args.options;
   options.data_root = datasets::ResolveDataRoot(args.data_root);
   options.use_data = !args.synthetic;
+  options.images_dir = args.images_dir;
   options.progress = args.quiet ? nullptr : &std::cerr;
   std::string error;
   if (!options.Check(&error)) throw UsageError(error);
@@ -57,6 +59,10 @@ void AddBenchKlt(CLI::App* bench, CommandTable* table) {
       ->type_name("DIR");
   klt->add_flag("--synthetic", args->synthetic,
                 "Use the built-in synthetic textured image instead of the data sets");
+  klt->add_option("--images", args->images_dir,
+                  "Use every image in this folder instead (a held-out set, your own frames)")
+      ->check(CLI::ExistingDirectory)
+      ->type_name("DIR");
   klt->add_option("--features", o.num_features, "Features per frame")->capture_default_str();
   klt->add_option("--width", o.width, "Frame width of the timing run, pixels")
       ->capture_default_str();

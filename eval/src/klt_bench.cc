@@ -11,7 +11,9 @@
 #include <map>
 #include <random>
 
+#include "otsv/base/error.h"
 #include "otsv/base/progress.h"
+#include "otsv/datasets/image_files.h"
 #include "otsv/image/image_io.h"
 #include "otsv/image/pyramid.h"
 #include "otsv/image/synthetic.h"
@@ -121,6 +123,14 @@ std::vector<fs::path> DataImagePaths(const fs::path& root) {
 std::vector<SourceImage> LoadSources(const KltBenchOptions& o, std::string* source_kind) {
   const cv::Size size(o.width, o.height);
   std::vector<SourceImage> out;
+  if (!o.images_dir.empty()) {
+    for (const fs::path& p : datasets::ListImageFiles(o.images_dir)) {
+      out.push_back({p.filename().string(), FitTo(image::ReadImage(p, image::ColorMode::kGray), size)});
+    }
+    if (out.empty()) throw InputError(o.images_dir, "no images in folder");
+    *source_kind = "images_dir";
+    return out;
+  }
   if (o.use_data && !o.data_root.empty() && fs::is_directory(o.data_root)) {
     for (const fs::path& p : DataImagePaths(o.data_root)) {
       out.push_back({fs::relative(p, o.data_root).string(),
@@ -401,6 +411,7 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
   out.summary.config = {
       {"source", source_kind},
       {"data_root", o.data_root.string()},
+      {"images_dir", o.images_dir.string()},
       {"images", names},
       {"num_features", o.num_features},
       {"width", o.width},

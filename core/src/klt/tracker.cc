@@ -36,7 +36,12 @@ inline float SampleClamped(const cv::Mat& img, float x, float y) {
 // Samples an n x n grid centred at (cx, cy) with unit spacing into out (row major). All
 // samples share one fractional offset, so the weights of Eq. (A.13) are computed once; the
 // slow clamped path is taken only near the border.
-void SamplePatch(const cv::Mat& img, float cx, float cy, int n, float* out) {
+// The helpers below take the patch side as a template argument when it is known at compile
+// time (kN > 0; the default 7x7 window), so that the compiler unrolls and vectorises their
+// short loops, and at run time otherwise (kN = 0).
+template <int kN>
+void SamplePatch(const cv::Mat& img, float cx, float cy, int n_run, float* __restrict out) {
+  const int n = kN > 0 ? kN : n_run;
   const int half = n / 2;
   const float fx = std::floor(cx), fy = std::floor(cy);
   const int x0 = static_cast<int>(fx) - half, y0 = static_cast<int>(fy) - half;
@@ -45,9 +50,9 @@ void SamplePatch(const cv::Mat& img, float cx, float cy, int n, float* out) {
     const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay,
                 w11 = ax * ay;
     for (int j = 0; j < n; ++j) {
-      const float* r0 = img.ptr<float>(y0 + j) + x0;
-      const float* r1 = img.ptr<float>(y0 + j + 1) + x0;
-      float* o = out + j * n;
+      const float* __restrict r0 = img.ptr<float>(y0 + j) + x0;
+      const float* __restrict r1 = img.ptr<float>(y0 + j + 1) + x0;
+      float* __restrict o = out + j * n;
       for (int i = 0; i < n; ++i) {
         o[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
       }
@@ -66,7 +71,10 @@ void SamplePatch(const cv::Mat& img, float cx, float cy, int n, float* out) {
 // ([3 10 3] smoothing across a central difference, scaled to grey levels per pixel), the
 // derivative OpenCV's tracker uses too: its smoothing widens the basin of convergence at
 // the coarse levels compared with a plain central difference.
-void PatchGradients(const float* patch, int n, float* gx, float* gy) {
+template <int kN>
+void PatchGradients(const float* __restrict patch, int n_run, float* __restrict gx,
+                    float* __restrict gy) {
+  const int n = kN > 0 ? kN : n_run;
   const int m = n - 2;
   // Separable: horizontal differences of all n rows and vertical differences of all n
   // columns, then the [3 10 3] / 32 smoothing across them.
@@ -98,8 +106,29 @@ struct Moments {
   double mean = 0, mean_sq = 0;
 };
 
+// E(.) and E(.^2) over the (2r+1)^2 pixels around the nearest pixel to c, clipped to the
+// image.
+Moments BoxMoments(const cv::Mat& img, cv::Point2f c, int r) {
+  const int cx = cvRound(c.x), cy = cvRound(c.y);
+  const int x0 = std::max(cx - r, 0), x1 = std::min(cx + r, img.cols - 1);
+  const int y0 = std::max(cy - r, 0), y1 = std::min(cy + r, img.rows - 1);
+  if (x0 > x1 || y0 > y1) return {};
+  double s = 0, s2 = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const float* row = img.ptr<float>(y);
+    for (int x = x0; x <= x1; ++x) {
+      s += row[x];
+      s2 += static_cast<double>(row[x]) * row[x];
+    }
+  }
+  const double count = static_cast<double>(x1 - x0 + 1) * (y1 - y0 + 1);
+  return {s / count, s2 / count};
+}
+
 // E(.) and E(.^2) over the inner (n-2) x (n-2) part of an n x n patch.
-Moments InnerMoments(const float* patch, int n) {
+template <int kN>
+Moments InnerMoments(const float* patch, int n_run) {
+  const int n = kN > 0 ? kN : n_run;
   const int m = n - 2;
   double s = 0, s2 = 0;
   for (int j = 0; j < m; ++j) {
@@ -232,16 +261,20 @@ void Tracker::Track(const image::Pyramid& prev, const image::Pyramid& next,
   CV_Assert(prev.num_levels() > options_.pyramid_levels &&
             next.num_levels() > options_.pyramid_levels);
   CV_Assert(prev.level(0).size() == next.level(0).size());
+  const bool window7 = options_.window_size == 7;
   for (std::size_t k = 0; k < prev_pts.size(); ++k) {
-    results[k] = TrackOne(prev, next, prev_pts[k],
-                          initial_guess.empty() ? prev_pts[k] : initial_guess[k]);
+    const cv::Point2f guess = initial_guess.empty() ? prev_pts[k] : initial_guess[k];
+    results[k] = window7 ? TrackOne<7>(prev, next, prev_pts[k], guess)
+                         : TrackOne<0>(prev, next, prev_pts[k], guess);
   }
 }
 
+template <int kW>
 TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& next,
                               cv::Point2f p, cv::Point2f guess) {
+  constexpr int kN = kW > 0 ? kW + 2 : 0;
   TrackResult result;
-  const int w = options_.window_size;
+  const int w = kW > 0 ? kW : options_.window_size;
   const int n = w + 2;  // one pixel of border for the central differences
   const int area = w * w;
   const int top = options_.pyramid_levels;
@@ -261,16 +294,29 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
     const cv::Point2f p_i = p * scale;
 
     // The I-window stays at p: sample it and its gradients once per level.
-    SamplePatch(I, p_i.x, p_i.y, n, i_patch_.data());
-    PatchGradients(i_patch_.data(), n, i_gx_.data(), i_gy_.data());
-    const Moments mi = use_gain ? InnerMoments(i_patch_.data(), n) : Moments{};
+    SamplePatch<kN>(I, p_i.x, p_i.y, n, i_patch_.data());
+    PatchGradients<kN>(i_patch_.data(), n, i_gx_.data(), i_gy_.data());
+    const Moments mi = use_gain ? InnerMoments<kN>(i_patch_.data(), n) : Moments{};
 
+    // Sec. 3.2 solves alpha and beta per window. At the coarsest level, where the window
+    // starts far from its match, re-solving them at every step cancels the windows' mean
+    // difference, the strongest cue of the first alignment, and features slide off. There a
+    // first phase holds alpha and beta at the values of the (2w+1)^2 neighbourhoods of p and
+    // of the initial guess; once it has converged the per-window estimate takes over.
+    // Measured by `otsv bench klt` (README): survival 0.899 -> 0.903 at gain 1.0 and
+    // 0.861 -> 0.884 under the vignetting ramp.
+    bool fixed_photometry = use_gain && level == top;
+    if (fixed_photometry) {
+      SolveGainBias(options_.gain_model, BoxMoments(I, p_i, w), BoxMoments(J, p_i + d, w),
+                    &alpha, &beta);
+    }
     bool converged = false;
     int k = 0;
     double prev_dx = 0, prev_dy = 0;
     // Coarse levels only seed the next one, whose error is twice theirs anyway, so they stop
     // at a looser threshold; the accuracy threshold applies at the finest level.
-    const double level_eps2 = level == 0 ? eps2 : std::max(eps2, kCoarseEpsilonPx * kCoarseEpsilonPx);
+    const double level_eps2 =
+        level == 0 ? eps2 : std::max(eps2, kCoarseEpsilonPx * kCoarseEpsilonPx);
     for (; k < options_.max_iterations; ++k) {
       const cv::Point2f p_j = p_i + d;
       // Far outside the image there is nothing to match, at any level.
@@ -279,10 +325,10 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
         result.pt = p + d * static_cast<float>(1 << level);
         return result;
       }
-      SamplePatch(J, p_j.x, p_j.y, n, j_patch_.data());
-      PatchGradients(j_patch_.data(), n, j_gx_.data(), j_gy_.data());
-      if (use_gain) {
-        SolveGainBias(options_.gain_model, mi, InnerMoments(j_patch_.data(), n), &alpha, &beta);
+      SamplePatch<kN>(J, p_j.x, p_j.y, n, j_patch_.data());
+      PatchGradients<kN>(j_patch_.data(), n, j_gx_.data(), j_gy_.data());
+      if (use_gain && !fixed_photometry) {
+        SolveGainBias(options_.gain_model, mi, InnerMoments<kN>(j_patch_.data(), n), &alpha, &beta);
       }
 
       // Z = sum g g^T, e = sum g [I - (alpha J + beta)], g = (grad I + alpha grad J) / 2.
@@ -328,6 +374,11 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
       d.x += static_cast<float>(dx);
       d.y += static_cast<float>(dy);
       if (dx * dx + dy * dy < level_eps2) {
+        if (fixed_photometry) {  // end of the first phase, go on with per-window alpha, beta
+          fixed_photometry = false;
+          prev_dx = prev_dy = 0;
+          continue;
+        }
         converged = true;
         ++k;
         break;
@@ -390,8 +441,8 @@ float Tracker::AffineResidue(const cv::Mat& I, const cv::Mat& J, cv::Point2f p_i
   const int area = w * w;
   const bool use_gain = options_.gain_model != GainModel::kNone;
 
-  SamplePatch(I, p_i.x, p_i.y, n, i_patch_.data());
-  const Moments mi = use_gain ? InnerMoments(i_patch_.data(), n) : Moments{};
+  SamplePatch<0>(I, p_i.x, p_i.y, n, i_patch_.data());
+  const Moments mi = use_gain ? InnerMoments<0>(i_patch_.data(), n) : Moments{};
 
   // Warp u = t + A w for window offsets w.
   float a00 = 1, a01 = 0, a10 = 0, a11 = 1;
@@ -465,7 +516,7 @@ float Tracker::AffineResidue(const cv::Mat& I, const cv::Mat& J, cv::Point2f p_i
     residue = std::min(residue, abs_sum / static_cast<float>(area));
     if (residue <= options_.max_residue) break;
     if (it == 0) {
-      PatchGradients(i_patch_.data(), n, i_gx_.data(), i_gy_.data());
+      PatchGradients<0>(i_patch_.data(), n, i_gx_.data(), i_gy_.data());
       BuildAffineNormalMatrix(i_gx_.data(), i_gy_.data(), w, &ldlt);
     }
     if (ldlt.info() != Eigen::Success) break;

@@ -11,7 +11,9 @@
 // re-estimated per window at every step from E(I) = alpha E(J) + beta and
 // E(I^2) = alpha^2 E(J^2). Coarse to fine over the pyramid of Eq. (A.22), d doubling from
 // level to level (Eq. A.23), bilinear interpolation (Eq. A.13), iterations until the step
-// is below an accuracy threshold. A converged feature is then checked with the affine
+// is below an accuracy threshold. (One addition of ours, measured in `otsv bench klt`: at
+// the coarsest level alpha and beta are first held at neighbourhood values until the
+// position has converged, see tracker.cc.) A converged feature is then checked with the affine
 // dissimilarity of Shi and Tomasi (Eq. A.18-A.21) and declared lost when the residue
 // stays high.
 //
@@ -96,6 +98,8 @@ class Tracker {
   const TrackerOptions& options() const { return options_; }
 
  private:
+  // kW > 0: the window side fixed at compile time (the default 7); 0: options_.window_size.
+  template <int kW>
   TrackResult TrackOne(const image::Pyramid& prev, const image::Pyramid& next, cv::Point2f p,
                        cv::Point2f guess);
   float AffineResidue(const cv::Mat& I, const cv::Mat& J, cv::Point2f p_i, cv::Point2f p_j);

@@ -18,6 +18,9 @@ struct KltBenchOptions {
   // use_data is false) a built-in synthetic textured image is used instead.
   std::filesystem::path data_root;
   bool use_data = true;
+  // When set, every image in this folder is used instead (e.g. a held-out set, or frames of
+  // your own camera); data_root and use_data are then ignored.
+  std::filesystem::path images_dir;
   // Features per frame and frame size of the timing measurement (issue: 60 at 320x240).
   int num_features = 60;
   int width = 320;

@@ -1,8 +1,9 @@
 // otsv version: this program's version and those of the libraries it was built with. Only
-// this file includes the version headers (Ceres, OpenImageIO: headers only, not linked).
+// this file includes the version headers.
 
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
+#include <GeographicLib/Config.h>
 #include <ceres/version.h>
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -31,6 +32,7 @@ std::string VersionText() {
                             EIGEN_MINOR_VERSION));
   line("Ceres", CERES_VERSION_STRING);
   line("OpenImageIO", OIIO_VERSION_STRING);
+  line("GeographicLib", GEOGRAPHICLIB_VERSION_STRING);
   line("CLI11", CLI11_VERSION);
   line("nlohmann-json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR,
                                     NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH));

@@ -18,7 +18,9 @@ namespace otsv::datasets {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 template <typename F>
 std::string InputErrorOf(F&& f) {
@@ -58,7 +60,10 @@ class PlacePairsTest : public ::testing::Test {
 
 TEST_F(PlacePairsTest, ReadsSummerWinterCsv) {
   WriteSummerWinter("0,s/0.jpg,w/0.jpg,-109,-27\n1, s/1.jpg , w/1.jpg,12.5,+3\n\n");
-  const auto pairs = ReadGriefFolder(dir_);
+  const PlacePairSet set = ReadGriefFolder(dir_);
+  EXPECT_TRUE(set.warnings.empty());
+  EXPECT_EQ(set.skipped_count, 0u);
+  const auto& pairs = set.pairs;
   ASSERT_EQ(pairs.size(), 2u);
   EXPECT_EQ(pairs[0].place, "0");
   EXPECT_EQ(pairs[0].image_a, dir_ / "s/0.jpg");
@@ -95,6 +100,92 @@ TEST_F(PlacePairsTest, FolderWithNeitherLayoutThrows) {
   EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("neither pairs.csv"));
 }
 
+PlacePairOptions SkipBad() {
+  PlacePairOptions options;
+  options.skip_bad = true;
+  return options;
+}
+
+TEST_F(PlacePairsTest, SkipBadSkipsBadCsvLinesWithWarnings) {
+  // Line 3 has 4 fields, line 5 names a winter image that does not exist.
+  WriteSummerWinter(
+      "0,s/0.jpg,w/0.jpg,-109,-27\n"
+      "x,s/0.jpg,w/0.jpg,1\n"
+      "1,s/1.jpg,w/1.jpg,12.5,3\n"
+      "2,s/1.jpg,w/missing.jpg,1,2\n");
+  const PlacePairSet set = ReadGriefPairsCsv(dir_ / "pairs.csv", SkipBad());
+  EXPECT_EQ(set.skipped_count, 2u);
+  ASSERT_EQ(set.warnings.size(), 2u);
+  EXPECT_THAT(set.warnings[0], HasSubstr("pairs.csv:3: expected 5"));
+  EXPECT_THAT(set.warnings[1], HasSubstr("pairs.csv:5: winter_image not found"));
+  ASSERT_EQ(set.pairs.size(), 2u);
+  EXPECT_EQ(set.pairs[0].place, "0");
+  EXPECT_EQ(set.pairs[0].dx_px, -109.0);
+  EXPECT_EQ(set.pairs[1].place, "1");
+  EXPECT_EQ(set.pairs[1].dx_px, 12.5);
+
+  // Without skip_bad the first bad line throws, naming it (not the later one).
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefPairsCsv(dir_ / "pairs.csv"); }),
+              AllOf(HasSubstr("pairs.csv:3: expected 5"), Not(HasSubstr("pairs.csv:5"))));
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_); }), HasSubstr("pairs.csv:3: expected 5"));
+}
+
+TEST_F(PlacePairsTest, SkipBadSkipsBadOffsetsAndDuplicates) {
+  // Place 0 on line 2 is skipped for its image, and still owns the place: line 3 gives a
+  // second offset for it and is skipped too; line 5 repeats place 1.
+  WriteSummerWinter(
+      "0,s/0.jpg,w/missing.jpg,1,2\n"
+      "0,s/0.jpg,w/0.jpg,1,2\n"
+      "1,s/1.jpg,w/1.jpg,5,nan\n"
+      "3,s/1.jpg,w/1.jpg,7,8\n"
+      "3,s/0.jpg,w/0.jpg,9,9\n"
+      "4,,w/0.jpg,1,2\n");
+  const PlacePairSet set = ReadGriefFolder(dir_, SkipBad());
+  ASSERT_EQ(set.pairs.size(), 1u);
+  EXPECT_EQ(set.pairs[0].place, "3");
+  EXPECT_EQ(set.pairs[0].dx_px, 7.0);
+  EXPECT_EQ(set.skipped_count, 5u);
+  ASSERT_EQ(set.warnings.size(), 5u);
+  EXPECT_THAT(set.warnings[0], HasSubstr("pairs.csv:2: winter_image not found"));
+  EXPECT_THAT(set.warnings[1], HasSubstr("pairs.csv:3: place '0' listed twice"));
+  EXPECT_THAT(set.warnings[2], HasSubstr("pairs.csv:4: dy_px 'nan' is not a number"));
+  EXPECT_THAT(set.warnings[3], HasSubstr("pairs.csv:6: place '3' listed twice"));
+  EXPECT_THAT(set.warnings[4], HasSubstr("pairs.csv:7: summer_image is empty"));
+}
+
+TEST_F(PlacePairsTest, SkipBadWithEveryLineBadThrows) {
+  WriteSummerWinter("0,s/0.jpg,w/0.jpg,-109\n1,s/1.jpg,w/missing.jpg,1,2\n");
+  const std::string message = InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); });
+  EXPECT_THAT(message, HasSubstr("no usable pair: all 2 skipped"));
+  EXPECT_THAT(message, HasSubstr("pairs.csv:2: expected 5"));  // the first reason
+}
+
+TEST_F(PlacePairsTest, SkipBadKeepsStructuralErrorsFatal) {
+  Write("pairs.csv", "place,a,b,dx,dy\n0,s/0.jpg,w/0.jpg,1,2\n");
+  Touch("s/0.jpg");
+  Touch("w/0.jpg");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); }),
+              HasSubstr("pairs.csv:1: header"));
+  WriteSummerWinter("");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); }), HasSubstr("no pairs"));
+  Write("pairs.csv", "\n\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); }),
+              HasSubstr("empty pairs file"));
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefPairsCsv(dir_ / "absent.csv", SkipBad()); }),
+              HasSubstr("absent.csv"));
+  fs::remove(dir_ / "pairs.csv");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); }),
+              HasSubstr("neither pairs.csv"));
+}
+
+TEST(PlacePairOptionsTest, DefaultIsStrictAndValid) {
+  const PlacePairOptions options;
+  EXPECT_FALSE(options.skip_bad);
+  std::string error;
+  EXPECT_TRUE(options.Check(&error));
+  EXPECT_TRUE(error.empty());
+}
+
 class GriefMonthlyTest : public PlacePairsTest {
  protected:
   void MakeImages(int months, int places) {
@@ -111,7 +202,7 @@ class GriefMonthlyTest : public PlacePairsTest {
 TEST_F(GriefMonthlyTest, PairsEachMonthWithMonthOne) {
   MakeImages(3, 2);
   Write("ground_truth/angles.txt", "0 10 -20 \n0\t5\t7\n");
-  const auto pairs = ReadGriefFolder(dir_);
+  const auto pairs = ReadGriefFolder(dir_).pairs;
   ASSERT_EQ(pairs.size(), 4u);
   EXPECT_EQ(pairs[0].place, "01");
   EXPECT_EQ(pairs[0].image_a, dir_ / "images/0101.jpg");
@@ -144,10 +235,67 @@ TEST_F(GriefMonthlyTest, Errors) {
   EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }), HasSubstr("angles.txt"));
 }
 
+TEST_F(GriefMonthlyTest, SkipBadSkipsThePairOfAMissingImage) {
+  MakeImages(3, 2);
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5 7\n");
+  fs::remove(dir_ / "images/0302.jpg");  // place 02, month 03
+
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_); }),
+              HasSubstr("angles.txt:2: image for place 02 month 03 not found"));
+
+  const PlacePairSet set = ReadGriefMonthly(dir_, SkipBad());
+  EXPECT_EQ(set.skipped_count, 1u);
+  ASSERT_EQ(set.warnings.size(), 1u);
+  EXPECT_THAT(set.warnings[0], HasSubstr("angles.txt:2: image for place 02 month 03 not found"));
+  EXPECT_THAT(set.warnings[0], HasSubstr("0302.jpg"));
+  ASSERT_EQ(set.pairs.size(), 3u);
+  EXPECT_EQ(set.pairs[0].image_b, dir_ / "images/0201.jpg");
+  EXPECT_EQ(set.pairs[1].image_b, dir_ / "images/0301.jpg");
+  EXPECT_EQ(set.pairs[2].place, "02");
+  EXPECT_EQ(set.pairs[2].label, "month 02 vs 01");
+  EXPECT_EQ(set.pairs[2].dx_px, 5.0);
+}
+
+TEST_F(GriefMonthlyTest, SkipBadMissingReferenceSkipsEveryPairOfThePlace) {
+  MakeImages(3, 2);
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5 7\n");
+  fs::remove(dir_ / "images/0101.jpg");  // month 01 of place 01: both its pairs go
+  const PlacePairSet set = ReadGriefFolder(dir_, SkipBad());
+  EXPECT_EQ(set.skipped_count, 2u);
+  ASSERT_EQ(set.warnings.size(), 2u);
+  EXPECT_THAT(set.warnings[0], HasSubstr("angles.txt:1: image for place 01 month 01 not found"));
+  EXPECT_THAT(set.warnings[0], HasSubstr("pair month 02 vs 01"));
+  EXPECT_THAT(set.warnings[1], HasSubstr("pair month 03 vs 01"));
+  ASSERT_EQ(set.pairs.size(), 2u);
+  EXPECT_EQ(set.pairs[0].place, "02");
+  EXPECT_EQ(set.pairs[1].place, "02");
+
+  fs::remove(dir_ / "images/0102.jpg");  // now nothing is left
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefFolder(dir_, SkipBad()); }),
+              HasSubstr("angles.txt: no usable pair: all 4 skipped"));
+}
+
+TEST_F(GriefMonthlyTest, SkipBadKeepsTableErrorsFatal) {
+  MakeImages(3, 2);
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_, SkipBad()); }),
+              HasSubstr("angles.txt:2: 2 months"));
+  Write("ground_truth/angles.txt", "0 10 -20\n0 5 x\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_, SkipBad()); }),
+              HasSubstr("angles.txt:2: month 03 offset 'x' is not a number"));
+  Write("ground_truth/angles.txt", "0 10 -20\n3 5 7\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_, SkipBad()); }),
+              HasSubstr("angles.txt:2: month 01 offset is 3"));
+  fs::remove(dir_ / "ground_truth/angles.txt");
+  EXPECT_THAT(InputErrorOf([&] { ReadGriefMonthly(dir_, SkipBad()); }), HasSubstr("angles.txt"));
+}
+
 TEST(GriefRealDataTest, SummerWinter) {
   OTSV_REQUIRE_DATA("pathfollow/grief_stromovka_summer_winter");
   const fs::path dir = data_root / "pathfollow/grief_stromovka_summer_winter";
-  const auto pairs = ReadGriefFolder(dir);
+  const PlacePairSet set = ReadGriefFolder(dir);
+  EXPECT_TRUE(set.warnings.empty());
+  const auto& pairs = set.pairs;
   ASSERT_EQ(pairs.size(), 101u);
   EXPECT_EQ(pairs[0].dx_px, -109.0);
   EXPECT_EQ(*pairs[0].dy_px, -27.0);
@@ -165,7 +313,9 @@ TEST(GriefRealDataTest, SummerWinter) {
 TEST(GriefRealDataTest, MonthlyAgreesWithPairsVsMonth01) {
   OTSV_REQUIRE_DATA("pathfollow/grief_monthly_stromovka");
   const fs::path dir = data_root / "pathfollow/grief_monthly_stromovka";
-  const auto pairs = ReadGriefFolder(dir);
+  const PlacePairSet set = ReadGriefFolder(dir);
+  EXPECT_TRUE(set.warnings.empty());
+  const auto& pairs = set.pairs;
   ASSERT_EQ(pairs.size(), 55u);  // 5 places x months 02..12
 
   std::map<std::pair<std::string, std::string>, double> expected;  // (image, ref) -> dx

@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "otsv/base/error.h"
+
 namespace otsv::testing {
 
 // The data root as the CLI would resolve it (OTSV_DATA, else ../shared/data next to the
@@ -14,6 +16,35 @@ std::optional<std::filesystem::path> FindDataRoot();
 
 // A fresh, empty temporary directory for one test; removed by the fixture's owner.
 std::filesystem::path MakeTempDir(const std::string& name);
+
+// The whole content of a file (empty when it cannot be read).
+std::string ReadAll(const std::filesystem::path& path);
+
+// Writes `text` to `path` as is.
+void WriteText(const std::filesystem::path& path, const std::string& text);
+
+// The message of the otsv::InputError that `f` throws; fails the test when it throws none.
+template <typename F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an otsv::InputError";
+  return "";
+}
+
+// A fixture with its own empty temporary folder dir_, removed after the test.
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+  // Writes `text` to dir_/relative (creating folders) and returns the path.
+  std::filesystem::path Write(const std::filesystem::path& relative, const std::string& text);
+
+  std::filesystem::path dir_;
+};
 
 }  // namespace otsv::testing
 

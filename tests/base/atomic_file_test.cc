@@ -15,13 +15,7 @@ namespace otsv {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadAll;
 
 std::vector<std::string> FileNames(const fs::path& dir) {
   std::vector<std::string> names;
@@ -31,13 +25,8 @@ std::vector<std::string> FileNames(const fs::path& dir) {
   return names;
 }
 
-class AtomicFileTest : public ::testing::Test {
+class AtomicFileTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 TEST_F(AtomicFileTest, WritesNewFileWithContent) {

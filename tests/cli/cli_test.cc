@@ -18,23 +18,14 @@ namespace otsv {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ReadAll;
+using testing::WriteText;
 
 struct RunResult {
   int exit_code = -1;
   std::string out;
   std::string err;
 };
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 std::string Quote(const std::string& s) {
   std::string out = "'";
@@ -48,13 +39,8 @@ int CountLines(const std::string& text) {
   return n;
 }
 
-class CliTest : public ::testing::Test {
+class CliTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::MakeTempDir(std::string("cli_") +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // `args` is pasted into a shell command line; quote paths with Quote().
   RunResult Run(const std::string& args) const {
@@ -88,7 +74,6 @@ class CliTest : public ::testing::Test {
     return folder;
   }
 
-  fs::path dir_;
 };
 
 // Every subcommand, with --help: exit 0, usage on stdout, nothing on stderr. (Each run of

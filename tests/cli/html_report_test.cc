@@ -17,15 +17,12 @@ namespace otsv::reports {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::WriteText;
 
 std::size_t Count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
   return n;
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
 }
 
 TEST(ParseCsvTest, HeaderRowsAndQuoting) {
@@ -68,13 +65,8 @@ TEST(EscapeHtmlTest, EscapesMarkup) {
   EXPECT_EQ(EscapeHtml("plain 1.5"), "plain 1.5");
 }
 
-class HtmlReportTest : public ::testing::Test {
+class HtmlReportTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::MakeTempDir(std::string("report_") +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   fs::path MakeFolder(const std::string& name, int csv_rows) const {
     const fs::path folder = dir_ / name;
@@ -91,7 +83,6 @@ class HtmlReportTest : public ::testing::Test {
     return folder;
   }
 
-  fs::path dir_;
 };
 
 TEST_F(HtmlReportTest, ReadsSummaryAndCsvFilesSorted) {

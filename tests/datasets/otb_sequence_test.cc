@@ -17,25 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using testing::InputErrorOf;
 
-class OtbTest : public ::testing::Test {
+class OtbTest : public testing::TempDirTest {
  protected:
-  void SetUp() override { dir_ = testing::MakeTempDir("otb"); }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return dir_ / name;
-  }
   void MakeFrames(int n) {
     fs::create_directories(dir_ / "img");
     for (int i = 1; i <= n; ++i) {
@@ -44,7 +29,6 @@ class OtbTest : public ::testing::Test {
       std::ofstream(dir_ / "img" / name) << "";
     }
   }
-  fs::path dir_;
 };
 
 TEST_F(OtbTest, CommaTabAndSpaceSeparatedParse) {

@@ -22,21 +22,10 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using testing::InputErrorOf;
 
-class PlacePairsTest : public ::testing::Test {
+class PlacePairsTest : public testing::TempDirTest {
  protected:
-  void SetUp() override { dir_ = testing::MakeTempDir("place_pairs"); }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // The readers only check that images exist, so empty files do.
   void Touch(const fs::path& relative) {
@@ -55,7 +44,6 @@ class PlacePairsTest : public ::testing::Test {
     Write("pairs.csv", "place,summer_image,winter_image,dx_px,dy_px\n" + body);
   }
 
-  fs::path dir_;
 };
 
 TEST_F(PlacePairsTest, ReadsSummerWinterCsv) {

@@ -22,16 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using testing::InputErrorOf;
 
 // Builds ROOT/images and ROOT/labels in a temporary folder.
 class YoloFolderTest : public ::testing::Test {

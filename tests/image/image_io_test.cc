@@ -20,17 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// The message of the InputError that `f` throws; fails the test when it throws none.
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using testing::InputErrorOf;
 
 // Seeded noise: every pixel differs from its neighbours, so a lossless round trip that
 // shifted or swapped anything would show.
@@ -54,11 +44,8 @@ cv::Mat GradientImage(int rows, int cols) {
   return image;
 }
 
-class ImageIoTest : public ::testing::Test {
+class ImageIoTest : public testing::TempDirTest {
  protected:
-  void SetUp() override { dir_ = testing::MakeTempDir("image_io"); }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 TEST_F(ImageIoTest, PngRoundTripIsExact) {

@@ -275,7 +275,7 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
   constexpr int kN = kW > 0 ? kW + 2 : 0;
   TrackResult result;
   const int w = kW > 0 ? kW : options_.window_size;
-  const int n = w + 2;  // one pixel of border for the central differences
+  const int n = w + 2;  // one pixel of border for the gradient stencil
   const int area = w * w;
   const int top = options_.pyramid_levels;
   const bool use_gain = options_.gain_model != GainModel::kNone;
@@ -303,8 +303,8 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
     // difference, the strongest cue of the first alignment, and features slide off. There a
     // first phase holds alpha and beta at the values of the (2w+1)^2 neighbourhoods of p and
     // of the initial guess; once it has converged the per-window estimate takes over.
-    // Measured by `otsv bench klt` (README): survival 0.899 -> 0.903 at gain 1.0 and
-    // 0.861 -> 0.884 under the vignetting ramp.
+    // On the real images of `otsv bench klt` (default settings) this raised survival at
+    // gain 1.0 from 0.899 to 0.903 and under the vignetting ramp from 0.861 to 0.884.
     bool fixed_photometry = use_gain && level == top;
     if (fixed_photometry) {
       SolveGainBias(options_.gain_model, BoxMoments(I, p_i, w), BoxMoments(J, p_i + d, w),
@@ -373,7 +373,16 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
       const double dy = (zxx * ey - zxy * ex) / det;
       d.x += static_cast<float>(dx);
       d.y += static_cast<float>(dy);
-      if (dx * dx + dy * dy < level_eps2) {
+      // A step that undoes the previous one oscillates about the minimum: take the middle.
+      const bool oscillating = k > 0 && std::abs(dx + prev_dx) < options_.epsilon_px &&
+                               std::abs(dy + prev_dy) < options_.epsilon_px;
+      if (oscillating) {
+        d.x -= static_cast<float>(0.5 * dx);
+        d.y -= static_cast<float>(0.5 * dy);
+      }
+      prev_dx = dx;
+      prev_dy = dy;
+      if (oscillating || dx * dx + dy * dy < level_eps2) {
         if (fixed_photometry) {  // end of the first phase, go on with per-window alpha, beta
           fixed_photometry = false;
           prev_dx = prev_dy = 0;
@@ -383,17 +392,6 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
         ++k;
         break;
       }
-      // A step that undoes the previous one oscillates about the minimum: take the middle.
-      if (k > 0 && std::abs(dx + prev_dx) < options_.epsilon_px &&
-          std::abs(dy + prev_dy) < options_.epsilon_px) {
-        d.x -= static_cast<float>(0.5 * dx);
-        d.y -= static_cast<float>(0.5 * dy);
-        converged = true;
-        ++k;
-        break;
-      }
-      prev_dx = dx;
-      prev_dy = dy;
     }
     if (level == 0) {
       result.iterations = static_cast<std::uint8_t>(std::min(k, 255));

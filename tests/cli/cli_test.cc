@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -262,7 +263,18 @@ TEST_F(CliTest, BenchKltSyntheticWritesSummary) {
   for (const char* key : {"us_per_frame_ours", "us_per_frame_opencv", "ratio_ours_over_opencv"}) {
     EXPECT_TRUE(summary["timing"].contains(key)) << key;
   }
-  EXPECT_TRUE(fs::exists(out / "conditions.csv"));
+  // The outcome on the built-in images, against the truth of the known warps: the gain/bias
+  // model keeps the features at gain 0.6 where OpenCV's tracker loses them, and at gain 1.0
+  // ours is not worse than OpenCV's.
+  const auto& m = summary["metrics"];
+  EXPECT_GE(m["survival_ours_gain_0_6"].get<double>(), 0.9);
+  EXPECT_LT(m["survival_opencv_gain_0_6"].get<double>(), 0.5);
+  EXPECT_GE(m["survival_ours_gain_1_0"].get<double>(),
+            m["survival_opencv_gain_1_0"].get<double>() - 0.02);
+  EXPECT_LT(m["median_epe_ours_px"].get<double>(), 0.5);
+  // 19 brightness conditions x 5 trackers, plus the header.
+  const std::string csv = ReadAll(out / "conditions.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 19 * 5);
   EXPECT_TRUE(fs::exists(out / "images.csv"));
 
   // And the report reads what the bench wrote.

@@ -2,3 +2,6 @@
 otsv_add_test(eval_output_test
   SOURCES output_test.cc
   DEPS otsv::eval)
+otsv_add_test(klt_bench_test
+  SOURCES klt_bench_test.cc
+  DEPS otsv::eval)

@@ -61,12 +61,11 @@ void AddBenchKlt(CLI::App* bench, CommandTable* table) {
                 "Use the built-in synthetic textured image instead of the data sets");
   klt->add_option("--images", args->images_dir,
                   "Use every image in this folder instead (a held-out set, your own frames)")
-      ->check(CLI::ExistingDirectory)
       ->type_name("DIR");
   klt->add_option("--features", o.num_features, "Features per frame")->capture_default_str();
-  klt->add_option("--width", o.width, "Frame width of the timing run, pixels")
+  klt->add_option("--width", o.width, "Frame width; images are scaled and cropped to it, pixels")
       ->capture_default_str();
-  klt->add_option("--height", o.height, "Frame height of the timing run, pixels")
+  klt->add_option("--height", o.height, "Frame height; images are scaled and cropped to it, pixels")
       ->capture_default_str();
   klt->add_option("--window", o.window_size, "Tracking window size (both trackers), pixels")
       ->capture_default_str();

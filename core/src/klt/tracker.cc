@@ -12,9 +12,6 @@
 namespace otsv::klt {
 namespace {
 
-// Largest patch side: a 63 px window plus its one-pixel border (TrackerOptions::Check).
-constexpr int kMaxPatch = 65;
-
 // Stopping threshold of the levels above the finest, in pixels of that level.
 constexpr double kCoarseEpsilonPx = 0.05;
 
@@ -67,37 +64,22 @@ void SamplePatch(const cv::Mat& img, float cx, float cy, int n_run, float* __res
   }
 }
 
-// Gradients of the inner (n-2) x (n-2) part of an n x n patch by the Scharr stencil
-// ([3 10 3] smoothing across a central difference, scaled to grey levels per pixel), the
-// derivative OpenCV's tracker uses too: its smoothing widens the basin of convergence at
-// the coarse levels compared with a plain central difference.
+// Central-difference gradients of the inner (n-2) x (n-2) part of an n x n patch, in grey
+// levels per pixel. (A Scharr stencil, which OpenCV's tracker uses, was measured too: it
+// lost survival in every brightness condition of `otsv bench klt` on the real images, by
+// 0.014 on average, and gained nothing on the synthetic or held-out ones.)
 template <int kN>
 void PatchGradients(const float* __restrict patch, int n_run, float* __restrict gx,
                     float* __restrict gy) {
   const int n = kN > 0 ? kN : n_run;
   const int m = n - 2;
-  // Separable: horizontal differences of all n rows and vertical differences of all n
-  // columns, then the [3 10 3] / 32 smoothing across them.
-  float hdiff[kMaxPatch * kMaxPatch];
-  float vdiff[kMaxPatch * kMaxPatch];
-  for (int j = 0; j < n; ++j) {
-    const float* row = patch + j * n;
-    for (int i = 0; i < m; ++i) hdiff[j * m + i] = row[i + 2] - row[i];
-  }
   for (int j = 0; j < m; ++j) {
-    const float* up = patch + j * n;
-    const float* down = patch + (j + 2) * n;
-    for (int i = 0; i < n; ++i) vdiff[j * n + i] = down[i] - up[i];
-  }
-  constexpr float kSide = 3.0f / 32.0f, kMid = 10.0f / 32.0f;
-  for (int j = 0; j < m; ++j) {
-    const float* h0 = hdiff + j * m;
-    const float* h1 = h0 + m;
-    const float* h2 = h1 + m;
-    const float* v = vdiff + j * n;
+    const float* up = patch + j * n + 1;
+    const float* mid = up + n;
+    const float* down = mid + n;
     for (int i = 0; i < m; ++i) {
-      gx[j * m + i] = kSide * (h0[i] + h2[i]) + kMid * h1[i];
-      gy[j * m + i] = kSide * (v[i] + v[i + 2]) + kMid * v[i + 1];
+      gx[j * m + i] = 0.5f * (mid[i + 1] - mid[i - 1]);
+      gy[j * m + i] = 0.5f * (down[i] - up[i]);
     }
   }
 }

@@ -285,8 +285,9 @@ TrackResult Tracker::TrackOne(const image::Pyramid& prev, const image::Pyramid& 
     // difference, the strongest cue of the first alignment, and features slide off. There a
     // first phase holds alpha and beta at the values of the (2w+1)^2 neighbourhoods of p and
     // of the initial guess; once it has converged the per-window estimate takes over.
-    // On the real images of `otsv bench klt` (default settings) this raised survival at
-    // gain 1.0 from 0.899 to 0.903 and under the vignetting ramp from 0.861 to 0.884.
+    // When it was introduced, on the real images of `otsv bench klt` (default settings), it
+    // raised survival at gain 1.0 from 0.899 to 0.903 and under the vignetting ramp from
+    // 0.861 to 0.884 (with the Scharr gradients of that time).
     bool fixed_photometry = use_gain && level == top;
     if (fixed_photometry) {
       SolveGainBias(options_.gain_model, BoxMoments(I, p_i, w), BoxMoments(J, p_i + d, w),

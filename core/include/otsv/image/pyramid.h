@@ -8,9 +8,9 @@
 // Two low-pass kernels: the 3x3 kernel of Eq. (A.22) as the dissertation gives it, and the
 // 5x5 Gaussian of OpenCV's cv::pyrDown. Both are our own separable loops that evaluate the
 // kernel only at the kept pixels: cv::pyrDown allocates its row buffers on every call and
-// the tracker's per-frame path must not allocate. The 5x5 kernel suppresses aliasing at the coarse levels better and is the
-// default: `otsv bench klt` measured 0.899 against 0.881 survival at gain 1.0 on the real
-// images (see README, "KLT benchmark").
+// the tracker's per-frame path must not allocate. The 5x5 kernel suppresses aliasing at the
+// coarse levels better and is the default: `otsv bench klt` measures both (trackers `ours`
+// and `ours_a22_pyramid`; README, "KLT benchmark").
 
 #include <opencv2/core/mat.hpp>
 

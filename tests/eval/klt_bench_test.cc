@@ -19,7 +19,7 @@ TEST(KltBenchRealDataTest, GainBiasModelKeepsFeaturesOpenCvLoses) {
   ASSERT_EQ(r.summary.config["source"], "data_root");
   ASSERT_GE(r.summary.config["images"].size(), 10u);
   const auto& m = r.summary.metrics;
-  // Reference figures of the full run (README): ours 0.902 at gain 0.6 and 0.903 at 1.0,
+  // Reference figures of the full run (README): ours 0.918 at gain 0.6 and at 1.0,
   // OpenCV 0.020 and 0.936. A reduced run scatters a little around them.
   EXPECT_GE(m["survival_ours_gain_0_6"].get<double>(), 0.85);
   EXPECT_LT(m["survival_opencv_gain_0_6"].get<double>(), 0.1);

@@ -286,6 +286,7 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
     const cv::Mat& I = sources[si].gray;
     prev_pyr.Build(I, o.pyramid_levels);
     prev_a22.Build(I, o.pyramid_levels);
+    const std::vector<klt::SelectedFeature> selected = klt::SelectFeatures(I, sel);
     for (int wi = 0; wi < o.warps_per_image; ++wi) {
       const Warp warp = RandomWarp(rng, size);
       cv::Mat J;
@@ -293,7 +294,7 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
       // Features in I whose true position stays well inside J.
       pts.clear();
       truth.clear();
-      for (const auto& f : klt::SelectFeatures(I, sel)) {
+      for (const auto& f : selected) {
         const cv::Point2f t = Apply(warp.m, f.pt);
         if (t.x >= 10 && t.y >= 10 && t.x < size.width - 10 && t.y < size.height - 10) {
           pts.push_back(f.pt);

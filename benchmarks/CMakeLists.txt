@@ -2,3 +2,6 @@
 add_executable(klt_benchmark klt_benchmark.cc)
 target_link_libraries(klt_benchmark PRIVATE otsv::klt otsv::image benchmark::benchmark
                       opencv_video opencv_imgproc)
+
+add_executable(sim_benchmark sim_benchmark.cc)
+target_link_libraries(sim_benchmark PRIVATE otsv::sim benchmark::benchmark opencv_core)

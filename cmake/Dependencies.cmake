@@ -11,6 +11,8 @@ find_package(CLI11 2.1 REQUIRED)                          # CLI11::CLI11
 find_package(nlohmann_json 3.11 REQUIRED)                 # nlohmann_json::nlohmann_json
 find_package(fmt 9 REQUIRED)                              # fmt::fmt (GCC 12 has no std::format)
 find_package(Threads REQUIRED)                            # Threads::Threads
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)  # PkgConfig::OSMesa (offscreen GL)
 
 if(OTSV_BUILD_TESTS)
   find_package(GTest 1.12 REQUIRED)                       # GTest::gtest, GTest::gmock

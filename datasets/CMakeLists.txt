@@ -13,3 +13,10 @@ otsv_add_library(datasets
   PRIVATE_DEPS OpenImageIO::OpenImageIO fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(otsv_datasets PRIVATE
   OTSV_DEFAULT_DATA_ROOT="${OTSV_DEFAULT_DATA_ROOT}")
+
+# The simulator: offscreen OpenGL through OSMesa, cameras, worlds (datasets/sim).
+otsv_add_library(sim
+  INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/sim/include"
+  SOURCES sim/src/pinhole_camera.cc sim/src/renderer.cc
+  DEPS otsv::base opencv_core Eigen3::Eigen
+  PRIVATE_DEPS opencv_imgproc PkgConfig::OSMesa)

@@ -1,0 +1,79 @@
+#pragma once
+
+// Offscreen OpenGL rendering through OSMesa (Mesa's llvmpipe; no GPU, no display): the
+// simulator's textured planes drawn with a depth test and mipmapped textures, seen by a
+// pinhole camera, read back into a cv::Mat. Not a rasteriser of our own: OpenGL does the
+// drawing; this class holds the context, the textures and the scene, and maps the camera
+// model onto OpenGL's matrices exactly (see renderer.cc), so that a rendered point lands
+// where PinholeCamera::Project puts it.
+//
+// One Renderer owns one OSMesa context and must be used from one thread at a time.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core/mat.hpp>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "otsv/sim/pinhole_camera.h"
+
+namespace otsv::sim {
+
+// A planar quadrilateral in world coordinates (metres), corners in order around it; the
+// texture's (0, 0) corner is at corners[0], (u_repeat, 0) at corners[1], (u_repeat,
+// v_repeat) at corners[2]. `shade` scales the texture's colour (simple lighting).
+struct TexturedQuad {
+  std::array<Eigen::Vector3d, 4> corners;
+  int texture = -1;  // from Renderer::AddTexture
+  double u_repeat = 1.0, v_repeat = 1.0;
+  float shade = 1.0f;
+};
+
+class Renderer {
+ public:
+  // Creates the offscreen context for images of the given size. Throws std::runtime_error
+  // when OSMesa cannot create it.
+  Renderer(int width_px, int height_px);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Uploads an 8-bit BGR (or grey) texture with a full mipmap chain; returns its id.
+  int AddTexture(const cv::Mat& image);
+  void AddQuad(const TexturedQuad& quad);
+  void ClearScene();
+
+  // Colour of what no quad covers.
+  void set_background(const cv::Scalar& bgr) { background_ = bgr; }
+
+  // Renders the scene seen from `world_from_camera` (camera axes as in PinholeCamera).
+  // The camera must have this renderer's size. Returns CV_8UC3 BGR, top row first. Depth
+  // is clipped to [near_m, far_m].
+  cv::Mat Render(const Eigen::Isometry3d& world_from_camera, const PinholeCamera& camera,
+                 double near_m = 0.05, double far_m = 500.0);
+
+  int width_px() const { return width_; }
+  int height_px() const { return height_; }
+
+ private:
+  struct Context;
+  void CompileScene();
+
+  int width_, height_;
+  std::unique_ptr<Context> context_;
+  std::vector<unsigned char> buffer_;  // BGRA, OSMesa draws straight into it
+  std::vector<TexturedQuad> quads_;
+  std::vector<unsigned> textures_;
+  unsigned scene_list_ = 0;  // OpenGL display list of the quads
+  bool scene_dirty_ = true;
+  cv::Scalar background_{0, 0, 0};
+};
+
+// The OpenGL projection matrix (column-major, as glLoadMatrixd takes it) that maps the
+// pinhole camera onto window coordinates, pixel centres included (exposed for tests).
+std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& camera, double near_m,
+                                               double far_m);
+
+}  // namespace otsv::sim

@@ -1,0 +1,147 @@
+#include "otsv/sim/renderer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <opencv2/imgproc.hpp>
+
+#include <stdexcept>
+#include <string>
+
+namespace otsv::sim {
+
+struct Renderer::Context {
+  OSMesaContext ctx = nullptr;
+};
+
+std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n, double f) {
+  // OpenGL eye coordinates (x right, y up, z backward) are the camera's with y and z
+  // negated. A pixel centre of OpenCV's convention, u, sits at window coordinate u + 0.5;
+  // rows count from the top, window y from the bottom: y_win = H - v - 0.5. Solving
+  // x_ndc = 2 x_win / W - 1 and y_ndc = 2 y_win / H - 1 for the pinhole projection gives
+  // the first two rows; the depth rows are the usual perspective ones.
+  const double w = c.width_px, h = c.height_px;
+  const double a = 2.0 * c.fx_px / w;
+  const double b = 1.0 - 2.0 * (c.cx_px + 0.5) / w;
+  const double d = 2.0 * c.fy_px / h;
+  const double e = -(1.0 - 2.0 * (c.cy_px + 0.5) / h);
+  const double z1 = -(f + n) / (f - n), z2 = -2.0 * f * n / (f - n);
+  // Row-major  [a 0 b 0; 0 d e 0; 0 0 z1 z2; 0 0 -1 0], stored column-major.
+  return {a, 0, 0, 0, 0, d, 0, 0, b, e, z1, -1, 0, 0, z2, 0};
+}
+
+Renderer::Renderer(int width_px, int height_px)
+    : width_(width_px), height_(height_px), context_(std::make_unique<Context>()) {
+  if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
+  context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 0, 0, nullptr);
+  if (context_->ctx == nullptr) throw std::runtime_error("OSMesa: cannot create a context");
+  buffer_.resize(static_cast<std::size_t>(width_) * height_ * 4);
+  if (!OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) {
+    OSMesaDestroyContext(context_->ctx);
+    throw std::runtime_error("OSMesa: cannot make the context current");
+  }
+  OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 of buffer_ is the top row of the image
+  glViewport(0, 0, width_, height_);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glEnable(GL_TEXTURE_2D);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glDisable(GL_DITHER);  // byte-identical frames: no ordered dither
+}
+
+Renderer::~Renderer() {
+  if (context_ != nullptr && context_->ctx != nullptr) {
+    OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
+    if (scene_list_ != 0) glDeleteLists(scene_list_, 1);
+    if (!textures_.empty()) {
+      glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+    }
+    OSMesaDestroyContext(context_->ctx);
+  }
+}
+
+int Renderer::AddTexture(const cv::Mat& image) {
+  CV_Assert(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3));
+  cv::Mat bgr;
+  if (image.channels() == 1) {
+    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  } else {
+    bgr = image.isContinuous() ? image : image.clone();
+  }
+  OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  glBindTexture(GL_TEXTURE_2D, id);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, bgr.cols, bgr.rows, 0, GL_BGR, GL_UNSIGNED_BYTE,
+               bgr.data);
+  glGenerateMipmap(GL_TEXTURE_2D);
+  textures_.push_back(id);
+  return static_cast<int>(textures_.size()) - 1;
+}
+
+void Renderer::AddQuad(const TexturedQuad& quad) {
+  CV_Assert(quad.texture >= 0 && quad.texture < static_cast<int>(textures_.size()));
+  quads_.push_back(quad);
+  scene_dirty_ = true;
+}
+
+void Renderer::ClearScene() {
+  quads_.clear();
+  scene_dirty_ = true;
+}
+
+// The quads go into one display list, rebuilt only when the scene changed, so a frame is
+// one call however many quads there are.
+void Renderer::CompileScene() {
+  if (scene_list_ == 0) scene_list_ = glGenLists(1);
+  glNewList(scene_list_, GL_COMPILE);
+  for (const TexturedQuad& q : quads_) {
+    glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(q.texture)]);
+    glColor3f(q.shade, q.shade, q.shade);
+    glBegin(GL_QUADS);
+    const double uv[4][2] = {{0, 0}, {q.u_repeat, 0}, {q.u_repeat, q.v_repeat}, {0, q.v_repeat}};
+    for (int k = 0; k < 4; ++k) {
+      glTexCoord2d(uv[k][0], uv[k][1]);
+      glVertex3d(q.corners[k].x(), q.corners[k].y(), q.corners[k].z());
+    }
+    glEnd();
+  }
+  glEndList();
+  scene_dirty_ = false;
+}
+
+cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const PinholeCamera& camera,
+                         double near_m, double far_m) {
+  CV_Assert(camera.width_px == width_ && camera.height_px == height_);
+  OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
+  if (scene_dirty_) CompileScene();
+
+  glClearColor(static_cast<float>(background_[2] / 255.0), static_cast<float>(background_[1] / 255.0),
+               static_cast<float>(background_[0] / 255.0), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glMatrixMode(GL_PROJECTION);
+  const std::array<double, 16> projection = GlProjectionFromPinhole(camera, near_m, far_m);
+  glLoadMatrixd(projection.data());
+  // View: OpenGL eye from world = diag(1, -1, -1) * camera_from_world.
+  Eigen::Matrix4d gl_from_camera = Eigen::Matrix4d::Identity();
+  gl_from_camera(1, 1) = -1;
+  gl_from_camera(2, 2) = -1;
+  const Eigen::Matrix4d view = gl_from_camera * world_from_camera.inverse().matrix();
+  glMatrixMode(GL_MODELVIEW);
+  glLoadMatrixd(view.data());  // Eigen is column-major, as OpenGL wants
+  glCallList(scene_list_);
+  glFinish();
+
+  cv::Mat bgra(height_, width_, CV_8UC4, buffer_.data());
+  cv::Mat out;
+  cv::cvtColor(bgra, out, cv::COLOR_BGRA2BGR);
+  return out;
+}
+
+}  // namespace otsv::sim

@@ -2,3 +2,4 @@
 add_subdirectory(src/base)
 add_subdirectory(src/image)
 add_subdirectory(src/klt)
+add_subdirectory(src/io)

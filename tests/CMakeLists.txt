@@ -6,6 +6,7 @@ target_link_libraries(otsv_test_main PUBLIC GTest::gtest GTest::gmock otsv::data
 
 add_subdirectory(base)
 add_subdirectory(image)
+add_subdirectory(io)
 add_subdirectory(klt)
 add_subdirectory(datasets)
 add_subdirectory(eval)

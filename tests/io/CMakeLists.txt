@@ -1,0 +1,3 @@
+otsv_add_test(io_test
+  SOURCES logged_run_test.cc
+  DEPS otsv::io)

@@ -1,4 +1,4 @@
-# Readers for the public data sets (and, later, the simulator in sim/).
+# Readers for the public data sets, and the simulator in sim/.
 otsv_add_library(datasets
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include"
   SOURCES
@@ -17,6 +17,14 @@ target_compile_definitions(otsv_datasets PRIVATE
 # The simulator: offscreen OpenGL through OSMesa, cameras, worlds (datasets/sim).
 otsv_add_library(sim
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/sim/include"
-  SOURCES sim/src/pinhole_camera.cc sim/src/renderer.cc
-  DEPS otsv::base opencv_core Eigen3::Eigen
-  PRIVATE_DEPS opencv_imgproc PkgConfig::OSMesa)
+  SOURCES
+    sim/src/pinhole_camera.cc
+    sim/src/renderer.cc
+    sim/src/robot.cc
+    sim/src/scenario.cc
+    sim/src/teach_run.cc
+    sim/src/textures.cc
+    sim/src/wide_camera.cc
+    sim/src/world.cc
+  DEPS otsv::base otsv::io opencv_core Eigen3::Eigen
+  PRIVATE_DEPS opencv_imgproc PkgConfig::OSMesa fmt::fmt nlohmann_json::nlohmann_json)

@@ -80,8 +80,9 @@ class CliTest : public testing::TempDirTest {
 // Every subcommand, with --help: exit 0, usage on stdout, nothing on stderr. (Each run of
 // the binary costs about half a second of library loading, so each checks several things.)
 TEST_F(CliTest, HelpExitsZeroForEverySubcommand) {
-  const std::vector<std::string> commands = {"",      "eval",      "run",    "sim",
-                                             "bench", "bench klt", "report", "version"};
+  const std::vector<std::string> commands = {"",         "eval",      "run",    "sim",
+                                             "sim list", "sim render", "bench",  "bench klt",
+                                             "report",   "version"};
   for (const std::string& command : commands) {
     SCOPED_TRACE("otsv " + command + " --help");
     const RunResult r = Run(command + " --help");
@@ -155,7 +156,11 @@ TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
   EXPECT_EQ(bench.exit_code, 2);
   EXPECT_NE(bench.err.find("klt"), std::string::npos) << bench.err;
 
-  for (const std::string group : {"eval", "run", "sim"}) {
+  const RunResult sim = Run("sim");
+  EXPECT_EQ(sim.exit_code, 2);
+  EXPECT_NE(sim.err.find("needs a subcommand: list, render"), std::string::npos) << sim.err;
+
+  for (const std::string group : {"eval", "run"}) {
     SCOPED_TRACE(group);
     const RunResult r = Run(group);
     EXPECT_EQ(r.exit_code, 2);
@@ -165,6 +170,32 @@ TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
         << r.err;
     EXPECT_EQ(r.out, "");
   }
+}
+
+TEST_F(CliTest, SimListAndRender) {
+  const RunResult list = Run("sim list");
+  EXPECT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_EQ(list.out.rfind("lab ", 0), 0u) << list.out;
+
+  const fs::path out = dir_ / "run";
+  const RunResult r = Run("sim render --scenario lab --frames 3 --quiet --out " + Quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "run.json"));
+  EXPECT_TRUE(fs::exists(out / "frames" / "front" / "000002.png"));
+  const nlohmann::json summary = nlohmann::json::parse(ReadAll(out / "summary.json"));
+  EXPECT_EQ(summary["metrics"]["frames"], 3);
+  EXPECT_GT(summary["timing"]["fps_render_320x240"].get<double>(), 0.0);
+
+  const RunResult again = Run("sim render --scenario lab --frames 3 --quiet --out " + Quote(out.string()));
+  EXPECT_EQ(again.exit_code, 1);  // a run is there already: one message, nothing lost
+  EXPECT_NE(again.err.find("otsv: error: "), std::string::npos) << again.err;
+  EXPECT_TRUE(fs::exists(out / "frames" / "front" / "000002.png"));
+
+  const RunResult unknown = Run("sim render --scenario moon --quiet --out " + Quote((dir_ / "m").string()));
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("unknown scenario 'moon'"), std::string::npos) << unknown.err;
+  const RunResult bad = Run("sim render --camera fisheye --quiet --out " + Quote((dir_ / "b").string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
 }
 
 TEST_F(CliTest, VersionPrintsVersions) {

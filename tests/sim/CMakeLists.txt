@@ -1,3 +1,10 @@
 otsv_add_test(sim_test
-  SOURCES renderer_test.cc
-  DEPS otsv::sim opencv_imgproc)
+  SOURCES
+    renderer_test.cc
+    robot_test.cc
+    scenario_test.cc
+    teach_run_test.cc
+    textures_test.cc
+    wide_camera_test.cc
+    world_test.cc
+  DEPS otsv::sim otsv::io otsv::klt opencv_imgproc)

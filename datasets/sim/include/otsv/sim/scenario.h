@@ -1,0 +1,57 @@
+#pragma once
+
+// Named, seeded simulator scenarios: a world, where the robot starts, how its cameras are
+// mounted, and the teleoperation script that drives a teach run. `otsv sim list` prints
+// them. Built so far: `lab` (a 15 m indoor path with rich texture); the others of issue 3
+// (hallway, parking, rough, ramp, lighting, occluders, corridor_doors, person_follow,
+// door_db) are still to come.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "otsv/sim/robot.h"
+#include "otsv/sim/world.h"
+
+namespace otsv::sim {
+
+// One leg of a teleoperation script: drive towards (x_m, y_m) at speed_mps.
+struct TeleopWaypoint {
+  double x_m = 0, y_m = 0;
+  double speed_mps = 0.5;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  World world;
+  Pose2 start;
+  CameraMount mount = DefaultCameraMount();
+  double hfov_deg = 60.0;  // forward pinhole camera
+  double rate_hz = 30.0;
+  std::vector<TeleopWaypoint> teleop;
+};
+
+// The names of the built scenarios, in the order `otsv sim list` prints them.
+std::vector<std::string> ScenarioNames();
+
+// Builds a scenario; the seed varies its textures and small placement details. Throws
+// InputError naming the scenario when there is none of that name.
+Scenario MakeScenario(const std::string& name, std::uint32_t seed);
+
+// Follows a teleoperation script as an operator would: turn towards the next waypoint
+// (proportionally, at most the robot's turn rate), slow down in turns, and move on when
+// within reach_m of it. Returns (v_mps, omega_radps); zero once the script is done.
+class TeleopDriver {
+ public:
+  explicit TeleopDriver(std::vector<TeleopWaypoint> script, double reach_m = 0.25);
+  Eigen::Vector2d Command(const Pose2& pose, const RobotOptions& limits);
+  bool done() const { return next_ >= script_.size(); }
+
+ private:
+  std::vector<TeleopWaypoint> script_;
+  double reach_m_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace otsv::sim

@@ -1,0 +1,58 @@
+#pragma once
+
+// Procedural textures for the simulator's planes: photo-like surfaces made from seeded
+// noise and drawn shapes, so that a fresh clone needs no photographs. Every texture is
+// periodic (a torus): the renderer repeats textures with GL_REPEAT, so the right edge
+// continues into the left and the bottom into the top, with no visible seam.
+//
+// Output is deterministic: the same (kind, size, seed) gives byte-identical pixels on the
+// same build. Randomness comes only from a std::mt19937 seeded with `seed`, and only its
+// raw 32-bit outputs are used (no std::*_distribution, whose results differ between
+// standard libraries).
+//
+// Every kind but plaster is rich in corners for the KLT tracker; plaster is deliberately
+// almost flat (the untextured corridor of the 'hallway' scenario).
+
+#include <opencv2/core/mat.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace otsv::sim {
+
+enum class TextureKind {
+  kBrick,     // staggered courses of red bricks in light mortar; per-brick colour, grain
+  kPlaster,   // off-white, nearly flat, faint low-frequency mottling (low texture)
+  kWood,      // floor boards: grain stripes bending round knots, end joints
+  kAsphalt,   // dark grey, fine speckle and small light/dark aggregate stones
+  kGrass,     // dense green blades over darker soil
+  kFoliage,   // clumps of lit leaves with dark gaps between them
+  kCloth,     // woven threads (twill or plain weave), plain, striped or checked (shirts)
+  kConcrete,  // mid grey, mottled, with small dark pores
+  kTiles,     // square tiles with grout lines, per-tile shade, faint marbling
+};
+
+inline constexpr TextureKind kAllTextureKinds[] = {
+    TextureKind::kBrick,   TextureKind::kPlaster, TextureKind::kWood,
+    TextureKind::kAsphalt, TextureKind::kGrass,   TextureKind::kFoliage,
+    TextureKind::kCloth,   TextureKind::kConcrete, TextureKind::kTiles};
+
+// "brick", "plaster", "wood", "asphalt", "grass", "foliage", "cloth", "concrete", "tiles".
+std::string_view ToString(TextureKind kind);
+// The inverse of ToString (exact, lower case); nullopt for an unknown name.
+std::optional<TextureKind> TextureKindFromString(std::string_view name);
+
+// A CV_8UC3 BGR texture of size_px x size_px that tiles seamlessly. size_px must be a power
+// of two in 64..1024, else std::invalid_argument. The layout (number of bricks, boards,
+// tiles) is the same at every size; a larger size adds detail, so a texture stands for a
+// fixed patch of surface (about 0.9 m square for brick and tiles).
+//
+// tint_bgr: when all three components are >= 0, the texture's luminance pattern is kept
+// and recoloured so that its mean colour is tint_bgr (e.g. a shirt of a given colour);
+// when any is < 0 (the default), the kind's natural colours are used, chosen by `seed`
+// where a kind has several (cloth colours and patterns, tile glazes).
+cv::Mat MakeTexture(TextureKind kind, int size_px, std::uint32_t seed,
+                    const cv::Scalar& tint_bgr = cv::Scalar(-1, -1, -1));
+
+}  // namespace otsv::sim

@@ -1,0 +1,106 @@
+#include "otsv/sim/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "otsv/base/error.h"
+
+namespace otsv::sim {
+namespace {
+
+WorldQuad Wall(double x0, double y0, double x1, double y1, double height_m, const char* texture,
+               double tile_m) {
+  WorldQuad q;
+  q.corners_m = {Eigen::Vector3d(x0, y0, 0), Eigen::Vector3d(x1, y1, 0),
+                 Eigen::Vector3d(x1, y1, height_m), Eigen::Vector3d(x0, y0, height_m)};
+  q.texture = texture;
+  q.tile_m = tile_m;
+  return q;
+}
+
+void AddBox(World* w, double x, double y, double sx, double sy, double sz, double yaw_rad,
+            const char* texture) {
+  WorldQuad surface;
+  surface.texture = texture;
+  surface.tile_m = 0.5;
+  surface.shade = 0.9f;
+  AddBoxFaces({x, y, 0.5 * sz}, {sx, sy, sz}, yaw_rad, surface, &w->quads);
+}
+
+// `lab`: a 12 m x 10 m room; the robot drives an L-shaped 15 m path past furniture.
+Scenario MakeLab(std::uint32_t seed) {
+  Scenario s;
+  s.name = "lab";
+  s.description = "a 15 m indoor path in a furnished room, rich texture";
+  std::mt19937 rng(seed);
+  auto tex = [&](TextureKind kind) { return TextureSpec{kind, 256, static_cast<std::uint32_t>(rng()), {-1, -1, -1}}; };
+  World& w = s.world;
+  w.background_bgr = cv::Scalar(180, 180, 180);
+  w.textures = {{"floor", tex(TextureKind::kTiles)},   {"brick", tex(TextureKind::kBrick)},
+                {"plaster", tex(TextureKind::kPlaster)}, {"wood", tex(TextureKind::kWood)},
+                {"cloth", tex(TextureKind::kCloth)},   {"concrete", tex(TextureKind::kConcrete)}};
+  WorldQuad floor;
+  floor.corners_m = {Eigen::Vector3d(-2, -3, 0), Eigen::Vector3d(10, -3, 0),
+                     Eigen::Vector3d(10, 7, 0), Eigen::Vector3d(-2, 7, 0)};
+  floor.texture = "floor";
+  floor.tile_m = 1.0;
+  w.quads.push_back(floor);
+  WorldQuad ceiling = floor;
+  for (auto& c : ceiling.corners_m) c.z() = 2.8;
+  ceiling.texture = "plaster";
+  ceiling.tile_m = 3.0;
+  ceiling.shade = 1.1f;
+  w.quads.push_back(ceiling);
+  w.quads.push_back(Wall(-2, -3, 10, -3, 2.8, "brick", 1.0));
+  w.quads.push_back(Wall(10, -3, 10, 7, 2.8, "concrete", 1.5));
+  w.quads.push_back(Wall(10, 7, -2, 7, 2.8, "brick", 1.0));
+  w.quads.push_back(Wall(-2, 7, -2, -3, 2.8, "plaster", 2.0));
+  // Furniture along the path, jittered by the seed.
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  const double boxes[][6] = {{2, -1.6, 1.2, 0.6, 0.8, 0}, {4.5, -1.8, 0.8, 0.8, 1.4, 0.3},
+                             {7.5, -1.5, 1.6, 0.7, 0.9, 0}, {8.6, 2.0, 0.6, 1.2, 1.1, 0.1},
+                             {8.5, 4.5, 0.8, 0.8, 1.8, -0.2}, {3.0, 1.8, 1.0, 1.0, 0.75, 0.5},
+                             {5.5, 2.5, 0.5, 0.5, 1.0, 0}};
+  const char* textures[] = {"wood", "cloth", "wood", "concrete", "wood", "cloth", "brick"};
+  for (std::size_t k = 0; k < std::size(boxes); ++k) {
+    const auto* b = boxes[k];
+    AddBox(&w, b[0] + jitter(rng), b[1] + jitter(rng), b[2], b[3], b[4], b[5], textures[k]);
+  }
+  s.start = {0.0, 0.0, 0.0};
+  // 7 m east, a quarter turn left, 5 m north, then on towards the far corner: about 15 m.
+  s.teleop = {{3.5, 0.0, 0.6}, {7.0, 0.0, 0.6}, {7.0, 2.5, 0.4}, {7.0, 5.0, 0.6}, {4.0, 5.0, 0.6}};
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> ScenarioNames() { return {"lab"}; }
+
+Scenario MakeScenario(const std::string& name, std::uint32_t seed) {
+  if (name == "lab") return MakeLab(seed);
+  std::string known;
+  for (const auto& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("unknown scenario '" + name + "' (built: " + known + ")");
+}
+
+TeleopDriver::TeleopDriver(std::vector<TeleopWaypoint> script, double reach_m)
+    : script_(std::move(script)), reach_m_(reach_m) {}
+
+Eigen::Vector2d TeleopDriver::Command(const Pose2& pose, const RobotOptions& limits) {
+  while (next_ < script_.size() &&
+         std::hypot(script_[next_].x_m - pose.x_m, script_[next_].y_m - pose.y_m) < reach_m_) {
+    ++next_;
+  }
+  if (done()) return Eigen::Vector2d::Zero();
+  const TeleopWaypoint& wp = script_[next_];
+  const double bearing = std::atan2(wp.y_m - pose.y_m, wp.x_m - pose.x_m);
+  const double error = std::remainder(bearing - pose.theta_rad, 2.0 * std::numbers::pi);
+  const double omega = std::clamp(2.0 * error, -limits.max_turn_radps, limits.max_turn_radps);
+  // Slow down in turns, as an operator does, and stop to turn on the spot when far off.
+  const double v = wp.speed_mps * std::max(0.0, std::cos(std::min(std::abs(error) * 2.0, std::numbers::pi / 2)));
+  return {v, omega};
+}
+
+}  // namespace otsv::sim

@@ -1,0 +1,65 @@
+#include "otsv/sim/scenario.h"
+
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "otsv/klt/feature_selector.h"
+#include "otsv/sim/renderer.h"
+#include "test_util.h"
+
+namespace otsv::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+cv::Mat RenderStart(const Scenario& s) {
+  const PinholeCamera cam = PinholeCamera::FromHorizontalFov(320, 240, s.hfov_deg);
+  Renderer r(320, 240);
+  AddWorldToRenderer(s.world, &r);
+  return r.Render(WorldFromCamera(s.start, s.mount), cam);
+}
+
+TEST(ScenarioTest, UnknownScenarioNamesTheBuiltOnes) {
+  EXPECT_THAT(testing::InputErrorOf([] { MakeScenario("moon", 1); }),
+              HasSubstr("unknown scenario 'moon' (built: lab)"));
+}
+
+TEST(ScenarioTest, TeleopDrivesTheLabPathToItsEnd) {
+  const Scenario s = MakeScenario("lab", 1);
+  RobotOptions o;
+  SimRobot robot(s.start, o, 1);
+  TeleopDriver driver(s.teleop);
+  double travelled_m = 0;
+  const double dt = 1.0 / s.rate_hz;
+  int steps = 0;
+  for (; steps < 120 * 30 && !driver.done(); ++steps) {
+    const Pose2 before = robot.true_pose();
+    const Eigen::Vector2d cmd = driver.Command(before, o);
+    robot.Step(cmd.x(), cmd.y(), dt);
+    travelled_m += std::hypot(robot.true_pose().x_m - before.x_m, robot.true_pose().y_m - before.y_m);
+  }
+  ASSERT_TRUE(driver.done()) << "still driving after " << steps << " steps";
+  EXPECT_NEAR(robot.true_pose().x_m, s.teleop.back().x_m, 0.3);
+  EXPECT_NEAR(robot.true_pose().y_m, s.teleop.back().y_m, 0.3);
+  EXPECT_NEAR(travelled_m, 15.0, 1.0);  // "a 15 m indoor path"
+}
+
+TEST(ScenarioTest, LabRendersDeterministicallyWithRichTexture) {
+  const cv::Mat a = RenderStart(MakeScenario("lab", 5));
+  const cv::Mat b = RenderStart(MakeScenario("lab", 5));
+  const cv::Mat c = RenderStart(MakeScenario("lab", 6));
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 0.0);
+  cv::Mat grey;
+  cv::cvtColor(a, grey, cv::COLOR_BGR2GRAY);
+  klt::SelectorOptions sel;
+  sel.max_features = 200;
+  // Enough corners for the path follower everywhere in view.
+  EXPECT_GE(klt::SelectFeatures(grey, sel).size(), 100u);
+}
+
+}  // namespace
+}  // namespace otsv::sim

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "otsv/base/pose.h"
 #include "otsv/image/image_io.h"
 
 namespace otsv::io {
@@ -57,14 +58,7 @@ std::optional<CameraModel> CameraModelFromName(std::string_view name);
 // Where a camera sits on the robot: robot_from_camera, a translation in the robot frame
 // (x forward, y left, z up, metres) and roll, pitch, yaw (radians, applied as
 // R = Rz(yaw) * Ry(pitch) * Rx(roll)) of the camera's body frame.
-struct CameraMount {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double z_m = 0.0;
-  double roll_rad = 0.0;
-  double pitch_rad = 0.0;
-  double yaw_rad = 0.0;
-};
+using CameraMount = PoseRpy;
 
 struct CameraInfo {
   // [A-Za-z0-9_-]+, unique within a run: names the column image_<name> and the folder
@@ -119,22 +113,11 @@ struct RunInfo {
 };
 
 // The robot's own dead-reckoning pose in its odometry frame.
-struct OdometryPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;
-};
+using OdometryPose = Pose2;
 
 // Ground truth world_from_robot (simulator, motion capture): translation in metres and
 // roll, pitch, yaw as in CameraMount.
-struct GroundTruthPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double z_m = 0.0;
-  double roll_rad = 0.0;
-  double pitch_rad = 0.0;
-  double yaw_rad = 0.0;
-};
+using GroundTruthPose = PoseRpy;
 
 // A GNSS fix (WGS-84).
 struct GnssFix {

@@ -12,13 +12,10 @@
 #include <random>
 #include <string>
 
+#include "otsv/base/pose.h"
 #include "otsv/io/logged_run.h"
 
 namespace otsv::sim {
-
-struct Pose2 {
-  double x_m = 0, y_m = 0, theta_rad = 0;
-};
 
 struct RobotOptions {
   // Pioneer P3-AT, the dissertation's robot (Ch. 3): 0.75 m/s, 30 deg/s.

@@ -24,7 +24,7 @@ cv::Mat RenderStart(const Scenario& s) {
 
 TEST(ScenarioTest, UnknownScenarioNamesTheBuiltOnes) {
   EXPECT_THAT(testing::InputErrorOf([] { MakeScenario("moon", 1); }),
-              HasSubstr("unknown scenario 'moon' (built: lab)"));
+              HasSubstr("unknown scenario 'moon' (built: lab, hallway)"));
 }
 
 TEST(ScenarioTest, TeleopDrivesTheLabPathToItsEnd) {
@@ -59,6 +59,33 @@ TEST(ScenarioTest, LabRendersDeterministicallyWithRichTexture) {
   sel.max_features = 200;
   // Enough corners for the path follower everywhere in view.
   EXPECT_GE(klt::SelectFeatures(grey, sel).size(), 100u);
+}
+
+TEST(ScenarioTest, HallwayHasLittleToTrackAndItsScriptTurnsTheCorner) {
+  const Scenario hall = MakeScenario("hallway", 5);
+  cv::Mat grey;
+  cv::cvtColor(RenderStart(hall), grey, cv::COLOR_BGR2GRAY);
+  klt::SelectorOptions sel;
+  sel.max_features = 200;
+  cv::Mat lab_grey;
+  cv::cvtColor(RenderStart(MakeScenario("lab", 5)), lab_grey, cv::COLOR_BGR2GRAY);
+  // Untextured: far fewer corners than the lab (Sec. 3.4.1's hard case).
+  EXPECT_LT(klt::SelectFeatures(grey, sel).size() * 3, klt::SelectFeatures(lab_grey, sel).size());
+
+  RobotOptions o;
+  SimRobot robot(hall.start, o, 1);
+  TeleopDriver driver(hall.teleop);
+  for (int k = 0; k < 120 * 30 && !driver.done(); ++k) {
+    const Eigen::Vector2d cmd = driver.Command(robot.true_pose(), o);
+    robot.Step(cmd.x(), cmd.y(), 1.0 / hall.rate_hz);
+    // The robot stays inside the corridor all the way.
+    const Pose2& p = robot.true_pose();
+    const bool first_leg = p.x_m <= 15 && std::abs(p.y_m) < 1;
+    const bool second_leg = p.x_m > 13 && p.x_m < 15 && p.y_m < 8;
+    ASSERT_TRUE(first_leg || second_leg) << p.x_m << ", " << p.y_m;
+  }
+  EXPECT_TRUE(driver.done());
+  EXPECT_NEAR(robot.true_pose().y_m, 7.0, 0.3);
 }
 
 }  // namespace

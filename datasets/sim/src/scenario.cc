@@ -74,12 +74,63 @@ Scenario MakeLab(std::uint32_t seed) {
   return s;
 }
 
+// `hallway`: an untextured corridor, 2 m wide, 14 m long, then a right-angle corner and 6 m
+// more: plaster walls, floor and ceiling, and a few door-like dark panels. The
+// hard case for feature tracking (Sec. 3.4.1). The floor is plain grey too.
+Scenario MakeHallway(std::uint32_t seed) {
+  Scenario s;
+  s.name = "hallway";
+  s.description = "an untextured corridor with a corner, little to track";
+  std::mt19937 rng(seed);
+  auto tex = [&](TextureKind kind, cv::Scalar tint) {
+    return TextureSpec{kind, 256, static_cast<std::uint32_t>(rng()), tint};
+  };
+  World& w = s.world;
+  w.background_bgr = cv::Scalar(200, 200, 200);
+  w.textures = {{"plaster", tex(TextureKind::kPlaster, {-1, -1, -1})},
+                {"floor", tex(TextureKind::kPlaster, {120, 125, 130})},
+                {"panel", tex(TextureKind::kWood, {60, 70, 90})}};
+  const double h = 2.6;
+  auto floor_and_ceiling = [&](double x0, double y0, double x1, double y1) {
+    WorldQuad f;
+    f.corners_m = {Eigen::Vector3d(x0, y0, 0), Eigen::Vector3d(x1, y0, 0),
+                   Eigen::Vector3d(x1, y1, 0), Eigen::Vector3d(x0, y1, 0)};
+    f.texture = "floor";
+    f.tile_m = 2.0;
+    w.quads.push_back(f);
+    WorldQuad c = f;
+    for (auto& p : c.corners_m) p.z() = h;
+    c.texture = "plaster";
+    c.tile_m = 3.0;
+    c.shade = 1.05f;
+    w.quads.push_back(c);
+  };
+  // The corridor runs east along y in [-1, 1] to x = 15, then north along x in [13, 15].
+  floor_and_ceiling(-1, -1, 15, 1);
+  floor_and_ceiling(13, 1, 15, 8);
+  w.quads.push_back(Wall(-1, -1, 15, -1, h, "plaster", 3.0));  // south wall, to the corner
+  w.quads.push_back(Wall(15, -1, 15, 8, h, "plaster", 3.0));   // east wall, round the corner
+  w.quads.push_back(Wall(13, 1, -1, 1, h, "plaster", 3.0));    // north wall of the first leg
+  w.quads.push_back(Wall(13, 8, 13, 1, h, "plaster", 3.0));    // west wall of the second leg
+  w.quads.push_back(Wall(15, 8, 13, 8, h, "plaster", 3.0));    // the far end
+  w.quads.push_back(Wall(-1, 1, -1, -1, h, "plaster", 3.0));   // behind the start
+  // Dark panels (doors) a little proud of the walls, spaced by the seed.
+  std::uniform_real_distribution<double> gap(2.5, 4.0);
+  for (double x = 2.0; x < 12.0; x += gap(rng)) {
+    w.quads.push_back(Wall(x, -0.99, x + 0.9, -0.99, 2.0, "panel", 1.0));
+  }
+  s.start = {0.0, 0.0, 0.0};
+  s.teleop = {{7.0, 0.0, 0.6}, {14.0, 0.0, 0.5}, {14.0, 3.5, 0.4}, {14.0, 7.0, 0.6}};
+  return s;
+}
+
 }  // namespace
 
-std::vector<std::string> ScenarioNames() { return {"lab"}; }
+std::vector<std::string> ScenarioNames() { return {"lab", "hallway"}; }
 
 Scenario MakeScenario(const std::string& name, std::uint32_t seed) {
   if (name == "lab") return MakeLab(seed);
+  if (name == "hallway") return MakeHallway(seed);
   std::string known;
   for (const auto& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("unknown scenario '" + name + "' (built: " + known + ")");

@@ -3,8 +3,9 @@ otsv_add_test(sim_test
     renderer_test.cc
     robot_test.cc
     scenario_test.cc
+    sensor_test.cc
     teach_run_test.cc
     textures_test.cc
     wide_camera_test.cc
     world_test.cc
-  DEPS otsv::sim otsv::io otsv::klt opencv_imgproc)
+  DEPS otsv::sim otsv::io otsv::klt otsv::image opencv_imgproc)

@@ -68,6 +68,9 @@ Scenario MakeLab(std::uint32_t seed) {
     const auto* b = boxes[k];
     AddBox(&w, b[0] + jitter(rng), b[1] + jitter(rng), b[2], b[3], b[4], b[5], textures[k]);
   }
+  // A webcam indoors: a little noise, auto-gain with a half-second lag.
+  s.sensor.noise_sigma = 1.5;
+  s.sensor.auto_gain_time_constant_s = 0.5;
   s.start = {0.0, 0.0, 0.0};
   // 7 m east, a quarter turn left, 5 m north, then on towards the far corner: about 15 m.
   s.teleop = {{3.5, 0.0, 0.6}, {7.0, 0.0, 0.6}, {7.0, 2.5, 0.4}, {7.0, 5.0, 0.6}, {4.0, 5.0, 0.6}};
@@ -119,6 +122,8 @@ Scenario MakeHallway(std::uint32_t seed) {
   for (double x = 2.0; x < 12.0; x += gap(rng)) {
     w.quads.push_back(Wall(x, -0.99, x + 0.9, -0.99, 2.0, "panel", 1.0));
   }
+  s.sensor.noise_sigma = 1.5;
+  s.sensor.auto_gain_time_constant_s = 0.5;
   s.start = {0.0, 0.0, 0.0};
   s.teleop = {{7.0, 0.0, 0.6}, {14.0, 0.0, 0.5}, {14.0, 3.5, 0.4}, {14.0, 7.0, 0.6}};
   return s;

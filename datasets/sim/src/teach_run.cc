@@ -67,6 +67,7 @@ TeachRunResult RenderTeachRun(const TeachRunOptions& o, const std::filesystem::p
   Renderer renderer(render_camera.width_px, render_camera.height_px);
   AddWorldToRenderer(scenario.world, &renderer);
   SimRobot robot(scenario.start, robot_options, o.seed);
+  SensorModel sensor(scenario.sensor, o.seed);
   TeleopDriver driver(scenario.teleop);
 
   // The script's length bounds the run: at most 10 minutes of simulated time.
@@ -81,6 +82,7 @@ TeachRunResult RenderTeachRun(const TeachRunOptions& o, const std::filesystem::p
     cv::Mat image = renderer.Render(WorldFromCamera(pose, scenario.mount), render_camera);
     if (wide) image = wide_camera->Distort(image);
     render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    image = sensor.Apply(image, k * dt);
 
     io::FrameRecord record;
     record.t_ns = static_cast<std::int64_t>(std::llround(k * dt * 1e9));

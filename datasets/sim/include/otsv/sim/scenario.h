@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "otsv/sim/robot.h"
+#include "otsv/sim/sensor.h"
 #include "otsv/sim/world.h"
 
 namespace otsv::sim {
@@ -28,6 +29,7 @@ struct Scenario {
   Pose2 start;
   CameraMount mount = DefaultCameraMount();
   double hfov_deg = 60.0;  // forward pinhole camera
+  SensorOptions sensor;    // what the webcam does to the rendered image
   double rate_hz = 30.0;
   std::vector<TeleopWaypoint> teleop;
 };

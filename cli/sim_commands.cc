@@ -8,6 +8,8 @@
 
 #include "commands.h"
 #include "otsv/eval/output.h"
+#include "otsv/image/image_io.h"
+#include "otsv/sim/contact_sheet.h"
 #include "otsv/sim/scenario.h"
 #include "otsv/sim/teach_run.h"
 
@@ -50,6 +52,17 @@ int RunSimRender(const SimRenderArgs& args) {
   return 0;
 }
 
+struct SimSheetArgs {
+  std::string out_path;
+  std::uint32_t seed = 1;
+};
+
+int RunSimSheet(const SimSheetArgs& args) {
+  image::WriteImage(args.out_path, sim::MakeContactSheet(sim::ScenarioNames(), args.seed));
+  std::cout << "wrote " << args.out_path << "\n";
+  return 0;
+}
+
 }  // namespace
 
 void AddSimCommands(CLI::App* app, CommandTable* table) {
@@ -81,6 +94,15 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
   render->add_flag("--overwrite", o.overwrite, "Replace a run already in --out");
   render->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(render, [args] { return RunSimRender(*args); });
+
+  CLI::App* sheet = sim->add_subcommand(
+      "sheet", "A contact sheet (PNG) of every scenario, views along its path");
+  auto sheet_args = std::make_shared<SimSheetArgs>();
+  sheet->add_option("--out", sheet_args->out_path, "Output image (.png)")
+      ->required()
+      ->type_name("FILE");
+  sheet->add_option("--seed", sheet_args->seed, "Scenario seed")->capture_default_str();
+  table->Add(sheet, [sheet_args] { return RunSimSheet(*sheet_args); });
 }
 
 }  // namespace otsv::cli

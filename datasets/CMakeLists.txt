@@ -18,6 +18,7 @@ target_compile_definitions(otsv_datasets PRIVATE
 otsv_add_library(sim
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/sim/include"
   SOURCES
+    sim/src/contact_sheet.cc
     sim/src/pinhole_camera.cc
     sim/src/renderer.cc
     sim/src/robot.cc

@@ -81,7 +81,7 @@ class CliTest : public testing::TempDirTest {
 // the binary costs about half a second of library loading, so each checks several things.)
 TEST_F(CliTest, HelpExitsZeroForEverySubcommand) {
   const std::vector<std::string> commands = {"",         "eval",      "run",    "sim",
-                                             "sim list", "sim render", "bench",  "bench klt",
+                                             "sim list", "sim render", "sim sheet", "bench", "bench klt",
                                              "report",   "version"};
   for (const std::string& command : commands) {
     SCOPED_TRACE("otsv " + command + " --help");
@@ -158,7 +158,7 @@ TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
 
   const RunResult sim = Run("sim");
   EXPECT_EQ(sim.exit_code, 2);
-  EXPECT_NE(sim.err.find("needs a subcommand: list, render"), std::string::npos) << sim.err;
+  EXPECT_NE(sim.err.find("needs a subcommand: list, render, sheet"), std::string::npos) << sim.err;
 
   for (const std::string group : {"eval", "run"}) {
     SCOPED_TRACE(group);

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "otsv/klt/feature_selector.h"
+#include "otsv/sim/contact_sheet.h"
 #include "otsv/sim/renderer.h"
 #include "test_util.h"
 
@@ -86,6 +87,15 @@ TEST(ScenarioTest, HallwayHasLittleToTrackAndItsScriptTurnsTheCorner) {
   }
   EXPECT_TRUE(driver.done());
   EXPECT_NEAR(robot.true_pose().y_m, 7.0, 0.3);
+}
+
+TEST(ContactSheetTest, OneRowPerScenarioOneTilePerView) {
+  const cv::Mat sheet = MakeContactSheet({"lab", "hallway"}, 1, 3);
+  EXPECT_EQ(sheet.size(), cv::Size(3 * 320, 2 * 240));
+  EXPECT_EQ(sheet.type(), CV_8UC3);
+  // The views along the path differ: the robot moved.
+  EXPECT_GT(cv::norm(sheet(cv::Rect(0, 20, 320, 220)), sheet(cv::Rect(640, 20, 320, 220)),
+                     cv::NORM_L1), 0.0);
 }
 
 }  // namespace

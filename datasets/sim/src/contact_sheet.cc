@@ -1,0 +1,63 @@
+#include "otsv/sim/contact_sheet.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+
+#include "otsv/sim/renderer.h"
+#include "otsv/sim/scenario.h"
+#include "otsv/sim/sensor.h"
+
+namespace otsv::sim {
+namespace {
+
+// The poses of a teach run of the scenario, driven by its script (as `otsv sim render`).
+std::vector<Pose2> DrivePath(const Scenario& s, std::uint32_t seed) {
+  RobotOptions options;
+  SimRobot robot(s.start, options, seed);
+  TeleopDriver driver(s.teleop);
+  std::vector<Pose2> poses = {robot.true_pose()};
+  for (int k = 0; k < static_cast<int>(600 * s.rate_hz); ++k) {
+    const Eigen::Vector2d cmd = driver.Command(robot.true_pose(), options);
+    if (driver.done()) break;
+    robot.Step(cmd.x(), cmd.y(), 1.0 / s.rate_hz);
+    poses.push_back(robot.true_pose());
+  }
+  return poses;
+}
+
+}  // namespace
+
+cv::Mat MakeContactSheet(const std::vector<std::string>& scenarios, std::uint32_t seed,
+                         int frames_per_row) {
+  constexpr int kW = 320, kH = 240;
+  frames_per_row = std::max(frames_per_row, 1);
+  std::vector<cv::Mat> rows;
+  for (const std::string& name : scenarios) {
+    const Scenario s = MakeScenario(name, seed);
+    const PinholeCamera cam = PinholeCamera::FromHorizontalFov(kW, kH, s.hfov_deg);
+    Renderer renderer(kW, kH);
+    AddWorldToRenderer(s.world, &renderer);
+    SensorModel sensor(s.sensor, seed);
+    const std::vector<Pose2> path = DrivePath(s, seed);
+    std::vector<cv::Mat> tiles;
+    for (int k = 0; k < frames_per_row; ++k) {
+      const std::size_t i = frames_per_row == 1 ? 0 : (path.size() - 1) * k / (frames_per_row - 1);
+      cv::Mat tile = sensor.Apply(renderer.Render(WorldFromCamera(path[i], s.mount), cam),
+                                  i / s.rate_hz);
+      const std::string label = cv::format("%s, t = %.1f s", s.name.c_str(), i / s.rate_hz);
+      cv::rectangle(tile, cv::Rect(0, 0, kW, 18), cv::Scalar(0, 0, 0), cv::FILLED);
+      cv::putText(tile, label, {4, 13}, cv::FONT_HERSHEY_SIMPLEX, 0.38, {255, 255, 255}, 1,
+                  cv::LINE_AA);
+      tiles.push_back(tile);
+    }
+    cv::Mat row;
+    cv::hconcat(tiles, row);
+    rows.push_back(row);
+  }
+  cv::Mat sheet;
+  cv::vconcat(rows, sheet);
+  return sheet;
+}
+
+}  // namespace otsv::sim

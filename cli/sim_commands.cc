@@ -43,7 +43,8 @@ int RunSimRender(const SimRenderArgs& args) {
   const std::string size = std::to_string(options.width_px) + "x" + std::to_string(options.height_px);
   summary.timing = {{"fps_render_" + size, r.render_fps}};
   summary.config = {{"scenario", options.scenario}, {"seed", options.seed},
-                    {"camera", options.camera},     {"width_px", options.width_px},
+                    {"camera", options.camera},     {"stereo", options.stereo},
+                    {"stereo_lag_frames", options.stereo_lag_frames}, {"width_px", options.width_px},
                     {"height_px", options.height_px}, {"max_frames", options.max_frames}};
   eval::WriteSummary(args.out_dir, summary);
   std::cout << "sim render " << options.scenario << ": " << r.frames << " frames, "
@@ -89,6 +90,10 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
   render->add_option("--frames", o.max_frames, "Stop after N frames (0: end of the script)")
       ->capture_default_str();
   render->add_option("--camera", o.camera, "pinhole or wide (110 degrees)")->capture_default_str();
+  render->add_flag("--stereo", o.stereo, "A stereo pair, 5.5 cm apart (cameras left and right)");
+  render->add_option("--stereo-lag", o.stereo_lag_frames,
+                     "Right camera exposed this many frames early (0..1)")
+      ->capture_default_str();
   render->add_option("--width", o.width_px, "Image width, pixels")->capture_default_str();
   render->add_option("--height", o.height_px, "Image height, pixels")->capture_default_str();
   render->add_flag("--overwrite", o.overwrite, "Replace a run already in --out");

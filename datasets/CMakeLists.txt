@@ -24,10 +24,12 @@ otsv_add_library(sim
     sim/src/robot.cc
     sim/src/scenario.cc
     sim/src/sensor.cc
+    sim/src/session.cc
+    sim/src/sim_camera.cc
     sim/src/teach_run.cc
     sim/src/textures.cc
     sim/src/wide_camera.cc
     sim/src/world.cc
   DEPS otsv::base otsv::io opencv_core Eigen3::Eigen
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs PkgConfig::OSMesa fmt::fmt
-               nlohmann_json::nlohmann_json)
+               nlohmann_json::nlohmann_json GeographicLib::GeographicLib)

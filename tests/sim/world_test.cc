@@ -49,7 +49,7 @@ TEST(WorldTest, RenderedBoxEdgeIsWhereTheCameraModelPutsIt) {
   const PinholeCamera cam = PinholeCamera::FromHorizontalFov(320, 240, 60.0);
   Renderer r(320, 240);
   AddWorldToRenderer(w, &r);
-  const Eigen::Isometry3d world_from_camera = WorldFromCamera({0, 0, 0}, DefaultCameraMount());
+  const Eigen::Isometry3d world_from_camera = WorldFromCamera(Pose2{0, 0, 0}, DefaultCameraMount());
   const cv::Mat img = r.Render(world_from_camera, cam);
   const Eigen::Vector2d edge =
       *cam.Project(world_from_camera.inverse() * Eigen::Vector3d(5.5, 1.0, 1.0));

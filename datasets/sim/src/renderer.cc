@@ -93,15 +93,19 @@ void Renderer::AddQuad(const TexturedQuad& quad) {
 
 void Renderer::ClearScene() {
   quads_.clear();
+  dynamic_quads_.clear();
   scene_dirty_ = true;
 }
 
-// The quads go into one display list, rebuilt only when the scene changed, so a frame is
-// one call however many quads there are.
-void Renderer::CompileScene() {
-  if (scene_list_ == 0) scene_list_ = glGenLists(1);
-  glNewList(scene_list_, GL_COMPILE);
-  for (const TexturedQuad& q : quads_) {
+void Renderer::SetDynamicQuads(std::vector<TexturedQuad> quads) {
+  for (const TexturedQuad& q : quads) {
+    CV_Assert(q.texture >= 0 && q.texture < static_cast<int>(textures_.size()));
+  }
+  dynamic_quads_ = std::move(quads);
+}
+
+void Renderer::DrawQuads(const std::vector<TexturedQuad>& quads) const {
+  for (const TexturedQuad& q : quads) {
     glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(q.texture)]);
     glColor3f(q.shade, q.shade, q.shade);
     glBegin(GL_QUADS);
@@ -112,6 +116,14 @@ void Renderer::CompileScene() {
     }
     glEnd();
   }
+}
+
+// The static quads go into one display list, rebuilt only when the scene changed, so a
+// frame is one call however many quads there are.
+void Renderer::CompileScene() {
+  if (scene_list_ == 0) scene_list_ = glGenLists(1);
+  glNewList(scene_list_, GL_COMPILE);
+  DrawQuads(quads_);
   glEndList();
   scene_dirty_ = false;
 }
@@ -136,6 +148,7 @@ cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const Pinho
   glMatrixMode(GL_MODELVIEW);
   glLoadMatrixd(view.data());  // Eigen is column-major, as OpenGL wants
   glCallList(scene_list_);
+  DrawQuads(dynamic_quads_);
   glFinish();
 
   cv::Mat bgra(height_, width_, CV_8UC4, buffer_.data());

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "otsv/sim/world.h"
+
 namespace otsv::sim {
 namespace {
 
@@ -52,6 +54,14 @@ Eigen::Vector2d SimRobot::Step(double v_mps, double omega_radps, double dt_s) {
 }
 
 Eigen::Isometry3d WorldFromCamera(const Pose2& robot, const CameraMount& mount) {
+  PoseRpy body;
+  body.x_m = robot.x_m;
+  body.y_m = robot.y_m;
+  body.yaw_rad = robot.theta_rad;
+  return WorldFromCamera(body, mount);
+}
+
+Eigen::Isometry3d WorldFromCamera(const PoseRpy& body, const CameraMount& mount) {
   // Camera axes in the robot frame for a level, forward camera: x right = -y, y down = -z,
   // z forward = x.
   Eigen::Matrix3d axes;
@@ -67,10 +77,32 @@ Eigen::Isometry3d WorldFromCamera(const Pose2& robot, const CameraMount& mount) 
   robot_from_camera.linear() = mount_rotation * axes;
   robot_from_camera.translation() = Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m);
   Eigen::Isometry3d world_from_robot = Eigen::Isometry3d::Identity();
-  world_from_robot.linear() =
-      Eigen::AngleAxisd(robot.theta_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  world_from_robot.translation() = Eigen::Vector3d(robot.x_m, robot.y_m, 0.0);
+  world_from_robot.linear() = (Eigen::AngleAxisd(body.yaw_rad, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(body.pitch_rad, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(body.roll_rad, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+  world_from_robot.translation() = Eigen::Vector3d(body.x_m, body.y_m, body.z_m);
   return world_from_robot * robot_from_camera;
+}
+
+PoseRpy BodyPoseOnGround(const GroundModel* ground, const Pose2& robot,
+                         const Footprint& footprint) {
+  PoseRpy body;
+  body.x_m = robot.x_m;
+  body.y_m = robot.y_m;
+  body.yaw_rad = robot.theta_rad;
+  if (ground == nullptr) return body;
+  const double c = std::cos(robot.theta_rad), s = std::sin(robot.theta_rad);
+  const double hl = 0.5 * footprint.length_m, hw = 0.5 * footprint.width_m;
+  // Heights of the wheel contacts: front/rear (+-hl along the heading), left/right (+-hw).
+  auto h = [&](double fwd, double left) {
+    return ground->HeightAt(robot.x_m + c * fwd - s * left, robot.y_m + s * fwd + c * left);
+  };
+  const double fl = h(hl, hw), fr = h(hl, -hw), rl = h(-hl, hw), rr = h(-hl, -hw);
+  body.z_m = 0.25 * (fl + fr + rl + rr);
+  body.pitch_rad = std::atan2(0.5 * ((rl + rr) - (fl + fr)), footprint.length_m);
+  body.roll_rad = std::atan2(0.5 * ((fl + rl) - (fr + rr)), footprint.width_m);
+  return body;
 }
 
 }  // namespace otsv::sim

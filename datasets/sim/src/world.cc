@@ -212,21 +212,26 @@ World ReadWorldFile(const std::filesystem::path& path) {
   return ParseWorld(text.str(), path);
 }
 
-void AddWorldToRenderer(const World& world, Renderer* renderer) {
-  std::map<std::string, int> ids;
+TexturedQuad ToTexturedQuad(const WorldQuad& q, const TextureIds& ids) {
+  const auto it = ids.find(q.texture);
+  if (it == ids.end()) throw InputError("world: quad with unknown texture '" + q.texture + "'");
+  TexturedQuad t;
+  t.corners = q.corners_m;
+  t.texture = it->second;
+  t.u_repeat = (q.corners_m[1] - q.corners_m[0]).norm() / q.tile_m;
+  t.v_repeat = (q.corners_m[3] - q.corners_m[0]).norm() / q.tile_m;
+  t.shade = q.shade;
+  return t;
+}
+
+TextureIds AddWorldToRenderer(const World& world, Renderer* renderer) {
+  TextureIds ids;
   for (const auto& [name, spec] : world.textures) {
     ids[name] = renderer->AddTexture(MakeTexture(spec.kind, spec.size_px, spec.seed, spec.tint_bgr));
   }
-  for (const WorldQuad& q : world.quads) {
-    TexturedQuad t;
-    t.corners = q.corners_m;
-    t.texture = ids.at(q.texture);
-    t.u_repeat = (q.corners_m[1] - q.corners_m[0]).norm() / q.tile_m;
-    t.v_repeat = (q.corners_m[3] - q.corners_m[0]).norm() / q.tile_m;
-    t.shade = q.shade;
-    renderer->AddQuad(t);
-  }
+  for (const WorldQuad& q : world.quads) renderer->AddQuad(ToTexturedQuad(q, ids));
   renderer->set_background(world.background_bgr);
+  return ids;
 }
 
 }  // namespace otsv::sim

@@ -44,6 +44,9 @@ class Renderer {
   int AddTexture(const cv::Mat& image);
   void AddQuad(const TexturedQuad& quad);
   void ClearScene();
+  // Quads that move (people, vehicles): drawn by every Render() after the static scene
+  // until replaced; not compiled into the display list, so replacing them is cheap.
+  void SetDynamicQuads(std::vector<TexturedQuad> quads);
 
   // Colour of what no quad covers.
   void set_background(const cv::Scalar& bgr) { background_ = bgr; }
@@ -60,11 +63,13 @@ class Renderer {
  private:
   struct Context;
   void CompileScene();
+  void DrawQuads(const std::vector<TexturedQuad>& quads) const;
 
   int width_, height_;
   std::unique_ptr<Context> context_;
   std::vector<unsigned char> buffer_;  // BGRA, OSMesa draws straight into it
   std::vector<TexturedQuad> quads_;
+  std::vector<TexturedQuad> dynamic_quads_;
   std::vector<unsigned> textures_;
   unsigned scene_list_ = 0;  // OpenGL display list of the quads
   bool scene_dirty_ = true;

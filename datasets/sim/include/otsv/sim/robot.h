@@ -62,7 +62,24 @@ inline CameraMount DefaultCameraMount() {
   return m;
 }
 
-// Camera axes as the renderer takes them (x right, y down, z forward) in the world.
+// Camera axes as the renderer takes them (x right, y down, z forward) in the world, for a
+// robot on the flat floor ...
 Eigen::Isometry3d WorldFromCamera(const Pose2& robot, const CameraMount& mount);
+// ... and for a robot body anywhere in space (on a ramp or rough ground).
+Eigen::Isometry3d WorldFromCamera(const PoseRpy& body, const CameraMount& mount);
+
+class GroundModel;
+// The P3-AT's footprint between its wheel contacts (metres).
+struct Footprint {
+  double length_m = 0.40;
+  double width_m = 0.40;
+};
+
+// The robot body's pose when its planar pose is `robot` and its wheels stand on `ground`
+// (null: the flat floor): height from the mean of the four wheel contacts, pitch from the
+// front and rear pairs (nose down positive, as in CameraMount), roll from the left and
+// right pairs (left side up positive); yaw is the planar heading.
+PoseRpy BodyPoseOnGround(const GroundModel* ground, const Pose2& robot,
+                         const Footprint& footprint = {});
 
 }  // namespace otsv::sim

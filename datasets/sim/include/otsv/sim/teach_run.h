@@ -18,6 +18,10 @@ struct TeachRunOptions {
   int height_px = 240;
   // "pinhole" (the scenario's field of view) or "wide" (110 degrees, equidistant fisheye).
   std::string camera = "pinhole";
+  // A stereo pair (cameras "left" and "right", see SessionOptions), exposed this many
+  // frames apart (0..1).
+  bool stereo = false;
+  double stereo_lag_frames = 0.0;
   // Stop after this many frames; 0: when the teleoperation script ends.
   int max_frames = 0;
   // Replace an existing run in the output folder.
@@ -31,7 +35,7 @@ struct TeachRunResult {
   int frames = 0;
   double duration_s = 0;       // simulated time
   double path_length_m = 0;    // true distance driven
-  double render_fps = 0;       // frames rendered (and read back) per second of wall time
+  double render_fps = 0;       // camera images rendered (and read back) per second of wall time
 };
 
 TeachRunResult RenderTeachRun(const TeachRunOptions& options, const std::filesystem::path& out_dir);

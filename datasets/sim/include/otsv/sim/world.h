@@ -33,9 +33,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "otsv/io/logged_run.h"
 #include "otsv/sim/textures.h"
 
 namespace otsv::sim {
@@ -54,10 +57,34 @@ struct WorldQuad {
   float shade = 1.0f;
 };
 
+// The ground the robot drives on, where it is not the flat floor z = 0: its height at a
+// point of the floor plan. The world's quads must draw the same surface (the model only
+// tells the robot where its wheels stand; see BodyPoseOnGround in otsv/sim/robot.h).
+class GroundModel {
+ public:
+  virtual ~GroundModel() = default;
+  virtual double HeightAt(double x_m, double y_m) const = 0;
+};
+
+// Something that moves in the world (a walking person, a van): its quads at a time,
+// textured with names of World::textures. Deterministic in t_s; called once per frame.
+class Actor {
+ public:
+  virtual ~Actor() = default;
+  virtual void QuadsAt(double t_s, std::vector<WorldQuad>* quads) const = 0;
+};
+
 struct World {
   cv::Scalar background_bgr{200, 190, 180};
   std::map<std::string, TextureSpec> textures;
   std::vector<WorldQuad> quads;  // planes, and the faces of the boxes
+  // The ground's height field; null: the flat floor z = 0.
+  std::shared_ptr<const GroundModel> ground;
+  // Moving things; their textures are in `textures` too.
+  std::vector<std::shared_ptr<const Actor>> actors;
+  // Where the world's (x east, y north, z up) frame sits on the globe, for simulated GNSS;
+  // none indoors.
+  std::optional<io::GeodeticOrigin> geodetic_origin;
 };
 
 // Appends the six faces of a box (centre and size in metres, turned by yaw_rad about z),
@@ -71,7 +98,15 @@ World ParseWorld(const std::string& json_text, const std::filesystem::path& sour
 World ReadWorldFile(const std::filesystem::path& path);
 
 class Renderer;
-// Uploads the world's textures (generated procedurally) and quads into a renderer.
-void AddWorldToRenderer(const World& world, Renderer* renderer);
+struct TexturedQuad;
+// Renderer texture ids by World::textures name.
+using TextureIds = std::map<std::string, int>;
+
+// Uploads the world's textures (generated procedurally) and static quads into a renderer;
+// returns the texture ids, for the actors' quads (ToTexturedQuad).
+TextureIds AddWorldToRenderer(const World& world, Renderer* renderer);
+
+// A world quad as the renderer takes it. Throws InputError for a texture not in `ids`.
+TexturedQuad ToTexturedQuad(const WorldQuad& quad, const TextureIds& ids);
 
 }  // namespace otsv::sim

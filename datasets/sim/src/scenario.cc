@@ -6,28 +6,13 @@
 #include <random>
 
 #include "otsv/base/error.h"
+#include "scenario_util.h"
 
 namespace otsv::sim {
 namespace {
 
-WorldQuad Wall(double x0, double y0, double x1, double y1, double height_m, const char* texture,
-               double tile_m) {
-  WorldQuad q;
-  q.corners_m = {Eigen::Vector3d(x0, y0, 0), Eigen::Vector3d(x1, y1, 0),
-                 Eigen::Vector3d(x1, y1, height_m), Eigen::Vector3d(x0, y0, height_m)};
-  q.texture = texture;
-  q.tile_m = tile_m;
-  return q;
-}
-
-void AddBox(World* w, double x, double y, double sx, double sy, double sz, double yaw_rad,
-            const char* texture) {
-  WorldQuad surface;
-  surface.texture = texture;
-  surface.tile_m = 0.5;
-  surface.shade = 0.9f;
-  AddBoxFaces({x, y, 0.5 * sz}, {sx, sy, sz}, yaw_rad, surface, &w->quads);
-}
+using detail::AddBox;
+using detail::Wall;
 
 // `lab`: a 12 m x 10 m room; the robot drives an L-shaped 15 m path past furniture.
 Scenario MakeLab(std::uint32_t seed) {
@@ -129,13 +114,29 @@ Scenario MakeHallway(std::uint32_t seed) {
   return s;
 }
 
+// Every scenario, in the order `otsv sim list` prints them. Builders of other files are
+// declared in scenario_util.h.
+struct ScenarioEntry {
+  const char* name;
+  Scenario (*make)(std::uint32_t seed);
+};
+constexpr ScenarioEntry kScenarios[] = {
+    {"lab", MakeLab},
+    {"hallway", MakeHallway},
+};
+
 }  // namespace
 
-std::vector<std::string> ScenarioNames() { return {"lab", "hallway"}; }
+std::vector<std::string> ScenarioNames() {
+  std::vector<std::string> names;
+  for (const ScenarioEntry& e : kScenarios) names.emplace_back(e.name);
+  return names;
+}
 
 Scenario MakeScenario(const std::string& name, std::uint32_t seed) {
-  if (name == "lab") return MakeLab(seed);
-  if (name == "hallway") return MakeHallway(seed);
+  for (const ScenarioEntry& e : kScenarios) {
+    if (name == e.name) return e.make(seed);
+  }
   std::string known;
   for (const auto& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("unknown scenario '" + name + "' (built: " + known + ")");

@@ -92,12 +92,19 @@ SimSession::SimSession(Scenario scenario, const SessionOptions& options)
       cameras_.push_back(std::make_unique<SimCamera>(spec, scenario_.world));
       camera_infos_.push_back(cameras_.back()->Info(name, mount));
     }
+  } else if (!scenario_.cameras.empty()) {
+    for (const ScenarioCamera& c : scenario_.cameras) {
+      cameras_.push_back(std::make_unique<SimCamera>(spec, scenario_.world));
+      camera_infos_.push_back(cameras_.back()->Info(c.name, c.mount));
+    }
   } else {
     cameras_.push_back(std::make_unique<SimCamera>(spec, scenario_.world));
     camera_infos_.push_back(cameras_.back()->Info("front", scenario_.mount));
   }
+  const SensorOptions& sensor =
+      options.replay && scenario_.replay_sensor ? *scenario_.replay_sensor : scenario_.sensor;
   for (std::size_t i = 0; i < cameras_.size(); ++i) {
-    sensors_.emplace_back(scenario_.sensor, options.seed + 7919u * static_cast<std::uint32_t>(i));
+    sensors_.emplace_back(sensor, options.seed + 7919u * static_cast<std::uint32_t>(i));
   }
   if (scenario_.world.geodetic_origin) {
     const io::GeodeticOrigin& o = *scenario_.world.geodetic_origin;

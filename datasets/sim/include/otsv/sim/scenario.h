@@ -7,6 +7,7 @@
 // lighting, occluders, corridor_doors, person_follow, door_db) are still to come.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,14 +23,26 @@ struct TeleopWaypoint {
   double speed_mps = 0.5;
 };
 
+// A named camera on the robot, for scenarios with other cameras than one looking forward.
+struct ScenarioCamera {
+  std::string name;  // as io::CameraInfo::name
+  CameraMount mount;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
   World world;
   Pose2 start;
+  // The cameras: empty means one, "front", at `mount`; a stereo session puts its pair
+  // across `mount` (otsv/sim/session.h).
   CameraMount mount = DefaultCameraMount();
-  double hfov_deg = 60.0;  // forward pinhole camera
+  std::vector<ScenarioCamera> cameras;
+  double hfov_deg = 60.0;  // of each pinhole camera
   SensorOptions sensor;    // what the webcam does to the rendered image
+  // What a replay sees instead of `sensor`, where the scenario changes the light between
+  // teach and replay (`lighting`); none: the same as `sensor`.
+  std::optional<SensorOptions> replay_sensor;
   double rate_hz = 30.0;
   std::vector<TeleopWaypoint> teleop;
 };

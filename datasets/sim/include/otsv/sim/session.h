@@ -44,6 +44,8 @@ struct SessionOptions {
   double stereo_baseline_m = 0.055;
   double stereo_lag_frames = 0.0;
   RobotOptions robot;
+  // A replay: the scenario's replay_sensor (its light for replays) instead of its sensor.
+  bool replay = false;
   // Where the robot starts; none: the scenario's start.
   std::optional<Pose2> start;
   // Simulated GNSS (only where the world has a geodetic origin): fixes at this rate with

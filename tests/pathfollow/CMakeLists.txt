@@ -1,0 +1,3 @@
+otsv_add_test(pathfollow_test
+  SOURCES funnel_lane_test.cc
+  DEPS otsv::pathfollow)

@@ -1,17 +1,97 @@
-// otsv eval ...: evaluations over data sets, each writing summary.json and CSV files into
-// --out. The evals themselves (doors, path following, person following) come with the
-// libraries they measure; until then the group exists so that the command tree is stable.
+// otsv eval ...: evaluations over data sets and the simulator, each writing summary.json
+// and CSV files into --out.
+//   otsv eval pathfollow --sim SCENARIO --trials N --seed S --out DIR   (Table 3.1, closed loop)
+//   otsv eval pathfollow --runs DIR --out OUT                          (the same on logged runs)
+
+#include <iostream>
+#include <memory>
+#include <string>
 
 #include "commands.h"
+#include "otsv/eval/pathfollow.h"
 
 namespace otsv::cli {
+namespace {
 
-void AddEvalCommands(CLI::App* app, CommandTable* /*table*/) {
-  CLI::App* eval = app->add_subcommand("eval", "Evaluations over data sets");
-  eval->footer(
-      "Door detection, path following and person following evals come with their "
-      "libraries; none is built in this version.");
+struct PathfollowArgs {
+  eval::PathfollowSimOptions sim;
+  std::string scenario;
+  std::string runs_dir;
+  std::string out_dir;
+  std::string variants = "combination,vision_only";
+  bool quiet = false;
+};
+
+std::vector<pathfollow::Variant> ParseVariants(const std::string& text) {
+  std::vector<pathfollow::Variant> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string name = text.substr(start, comma - start);
+    if (name == "combination") {
+      out.push_back(pathfollow::Variant::kCombination);
+    } else if (name == "vision_only") {
+      out.push_back(pathfollow::Variant::kVisionOnly);
+    } else {
+      throw UsageError("--variants: unknown variant '" + name + "' (combination, vision_only)");
+    }
+    start = comma + 1;
+  }
+  return out;
+}
+
+int RunPathfollow(const PathfollowArgs& args) {
+  if (args.scenario.empty() == args.runs_dir.empty()) {
+    throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO and --runs DIR");
+  }
+  eval::PathfollowResult result;
+  if (!args.scenario.empty()) {
+    eval::PathfollowSimOptions o = args.sim;
+    o.scenario = args.scenario;
+    o.variants = ParseVariants(args.variants);
+    o.progress = args.quiet ? nullptr : &std::cerr;
+    std::string error;
+    if (!o.Check(&error)) throw UsageError(error);
+    result = eval::RunPathfollowSim(o, args.out_dir);
+  } else {
+    result = eval::EvaluatePathfollowRuns(args.runs_dir, args.out_dir);
+  }
+  std::cout << result.BriefReport() << "wrote " << args.out_dir << "/table_3_1.csv and summary.json\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommands(CLI::App* app, CommandTable* table) {
+  CLI::App* eval = app->add_subcommand("eval", "Evaluations over data sets and the simulator");
   eval->require_subcommand(0, 1);
+
+  CLI::App* pf = eval->add_subcommand("pathfollow", "Funnel-lane teach and replay: Table 3.1 (Ch. 3)");
+  pf->footer(
+      "--sim: teach once by the scenario's teleop script, replay --trials times per variant from small "
+      "random start errors, write every run (logged-run format) and evaluate them. --runs: evaluate "
+      "DIR/teach/ against the replay runs in DIR's other sub-folders. Writes table_3_1.csv, trials.csv, "
+      "error_vs_distance.csv, paths.csv and summary.json into --out.");
+  auto args = std::make_shared<PathfollowArgs>();
+  pf->add_option("--sim", args->scenario, "Scenario to teach and replay in (otsv sim list)");
+  pf->add_option("--runs", args->runs_dir, "Folder of logged runs: teach/ and replays")->type_name("DIR");
+  pf->add_option("--out", args->out_dir, "Output folder")->required()->type_name("DIR");
+  pf->add_option("--trials", args->sim.trials, "Replays per variant")->capture_default_str();
+  pf->add_option("--seed", args->sim.seed, "Seed of the world, the noise and the start errors")->capture_default_str();
+  pf->add_option("--variants", args->variants, "Comma-separated: combination, vision_only")->capture_default_str();
+  pf->add_option("--camera", args->sim.camera, "Simulated camera model (pinhole, wide, ...)")->capture_default_str();
+  pf->add_option("--jobs", args->sim.jobs, "Trials in parallel (results do not depend on it)")->capture_default_str();
+  pf->add_option("--start-lateral-sigma", args->sim.start_lateral_sigma_m, "Start error across the path, m")
+      ->capture_default_str();
+  pf->add_option("--start-along-sigma", args->sim.start_along_sigma_m, "Start error along the path, m")
+      ->capture_default_str();
+  pf->add_option("--start-heading-sigma", args->sim.start_heading_sigma_deg, "Start heading error, degrees")
+      ->capture_default_str();
+  pf->add_option("--beta", args->sim.replay.beta, "Eq. (3.1): weight of vision against odometry")->capture_default_str();
+  pf->add_option("--gamma", args->sim.replay.gamma_rad_per_px, "Sec. 3.1.2: radians per pixel")->capture_default_str();
+  pf->add_option("--segment-s", args->sim.teach.segment_s, "Teach segment length, seconds")->capture_default_str();
+  pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
+  table->Add(pf, [args] { return RunPathfollow(*args); });
 }
 
 }  // namespace otsv::cli

@@ -1,0 +1,455 @@
+#include "otsv/eval/pathfollow.h"
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <Eigen/Core>
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "otsv/base/error.h"
+#include "otsv/base/progress.h"
+#include "otsv/io/logged_run.h"
+#include "otsv/io/teach_db.h"
+#include "otsv/sim/scenario.h"
+#include "otsv/sim/session.h"
+
+namespace otsv::eval {
+namespace fs = std::filesystem;
+namespace {
+
+// Table 3.1 and Sec. 3.4.4: accuracy / repeatability / maximum error in metres.
+struct Reference {
+  double accuracy_m, repeatability_m, max_error_m;
+};
+std::optional<Reference> DissertationReference(const std::string& scenario, const std::string& group) {
+  static const std::map<std::pair<std::string, std::string>, Reference> table = {
+      {{"lab", "combination"}, {0.14, 0.08, 0.23}},     {{"lab", "vision_only"}, {0.30, 0.18, 0.45}},
+      {{"parking", "combination"}, {0.60, 0.55, 1.20}}, {{"parking", "vision_only"}, {0.77, 0.74, 1.20}},
+      {{"rough", "combination"}, {1.47, 0.66, 1.76}},   {{"rough", "vision_only"}, {3.87, 1.85, 5.68}}};
+  const auto it = table.find({scenario, group});
+  if (it == table.end()) return std::nullopt;
+  return it->second;
+}
+
+using Path = std::vector<Eigen::Vector2d>;
+
+// A run's positions in local metres: ground truth where every frame has it, else the GNSS
+// fixes through `local` (set from the first fix when empty).
+Path RunPositions(const io::LoggedRun& run, std::optional<GeographicLib::LocalCartesian>* local) {
+  Path path;
+  const bool all_gt = std::all_of(run.frames.begin(), run.frames.end(), [](const io::FrameRecord& f) { return f.gt.has_value(); });
+  if (all_gt) {
+    for (const io::FrameRecord& f : run.frames) path.emplace_back(f.gt->x_m, f.gt->y_m);
+    return path;
+  }
+  for (const io::FrameRecord& f : run.frames) {
+    if (!f.gnss) continue;
+    if (!local->has_value()) local->emplace(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m);
+    double x, y, z;
+    (*local)->Forward(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m, x, y, z);
+    path.emplace_back(x, y);
+  }
+  if (path.empty()) {
+    throw InputError(run.dir / io::kFramesCsvName, "no ground-truth pose on every frame and no GNSS fix: "
+                                                   "nothing to measure the path against");
+  }
+  return path;
+}
+
+double DistanceToPolyline(const Eigen::Vector2d& p, const Path& line) {
+  double best = line.empty() ? 0.0 : (p - line.front()).norm();
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const Eigen::Vector2d a = line[k - 1], ab = line[k] - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
+
+// The last state a replay's decisions.csv recorded; empty when the run has none.
+std::string LastDecisionState(const fs::path& run_dir) {
+  std::ifstream in(run_dir / "decisions.csv");
+  if (!in) return "";
+  std::string line, last, header;
+  std::getline(in, header);
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  // The state is the third column.
+  std::stringstream cells(last);
+  std::string cell;
+  for (int k = 0; k < 3 && std::getline(cells, cell, ','); ++k) {
+  }
+  return cell;
+}
+
+std::string F(double v, int digits = 4) { return FormatNumber(v, digits); }
+
+}  // namespace
+
+bool PathfollowSimOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (trials < 1 || trials > 1000) return fail("--trials must be 1..1000");
+  if (variants.empty()) return fail("no variant to replay");
+  if (!(start_lateral_sigma_m >= 0 && start_along_sigma_m >= 0 && start_heading_sigma_deg >= 0)) {
+    return fail("start error sigmas must be >= 0");
+  }
+  if (!(timeout_factor >= 1)) return fail("timeout factor must be >= 1");
+  if (jobs < 1 || jobs > 256) return fail("--jobs must be 1..256");
+  const auto names = sim::ScenarioNames();
+  if (std::find(names.begin(), names.end(), scenario) == names.end()) {
+    return fail("unknown scenario '" + scenario + "' (otsv sim list)");
+  }
+  sim::SimCameraSpec spec;
+  spec.model = camera;
+  spec.width_px = width_px;
+  spec.height_px = height_px;
+  if (!spec.Check(error)) return false;
+  return teach.Check(error) && replay.Check(error);
+}
+
+io::TeachDatabase TeachFromLoggedRun(const fs::path& run_dir, const pathfollow::TeachOptions& options,
+                                     std::size_t camera_index) {
+  const io::LoggedRun run = io::ReadLoggedRun(run_dir);
+  if (camera_index >= run.info.cameras.size()) {
+    throw InputError(run_dir / io::kRunJsonName, fmt::format("no camera {} in the run", camera_index));
+  }
+  const io::CameraInfo& cam = run.info.cameras[camera_index];
+  if (run.frames.size() < 2) throw InputError(run_dir / io::kFramesCsvName, "a teach run needs at least 2 frames");
+  pathfollow::TeachBuilder builder(options, cam.width_px, cam.height_px, run.info.rate_hz);
+  for (std::size_t k = 0; k < run.frames.size(); ++k) {
+    const cv::Mat gray = io::LoadFrameImage(run, k, camera_index);
+    try {
+      builder.AddFrame(gray, static_cast<double>(run.frames[k].t_ns) * 1e-9, run.frames[k].odom);
+    } catch (const InputError& e) {
+      throw InputError(run_dir / io::kFramesCsvName, k + 2, e.what());  // line k + 2: the header is line 1
+    }
+  }
+  return builder.Finish(cam.name, run_dir.string());
+}
+
+PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path& out_dir, const std::string& scenario) {
+  const fs::path teach_dir = runs_dir / "teach";
+  if (!fs::exists(teach_dir / io::kRunJsonName)) {
+    throw InputError(runs_dir, "no teach run: expected " + (teach_dir / io::kRunJsonName).string());
+  }
+  io::ReadLoggedRunOptions read_options;
+  read_options.check_image_files = false;
+  const io::LoggedRun teach = io::ReadLoggedRun(teach_dir, read_options);
+  std::optional<GeographicLib::LocalCartesian> local;
+  const Path taught = RunPositions(teach, &local);
+  const Eigen::Vector2d goal = taught.back();
+
+  // Replay runs, grouped by the folder they sit in.
+  std::map<std::string, std::vector<fs::path>> groups;
+  for (const auto& entry : fs::recursive_directory_iterator(runs_dir)) {
+    if (entry.path().filename() != io::kRunJsonName) continue;
+    const fs::path run = entry.path().parent_path();
+    if (fs::equivalent(run, teach_dir)) continue;
+    const fs::path rel = fs::relative(run.parent_path(), runs_dir);
+    groups[rel.empty() || rel == "." ? "replay" : rel.filename().string()].push_back(run);
+  }
+  if (groups.empty()) throw InputError(runs_dir, "no replay runs (folders with a run.json besides teach/)");
+
+  PathfollowResult result;
+  result.table = CsvTable({"scenario", "variant", "trials", "trials_completed", "accuracy_m", "repeatability_m",
+                           "max_error_m", "dissertation_accuracy_m", "dissertation_repeatability_m",
+                           "dissertation_max_error_m"});
+  CsvTable trials({"variant", "run", "completed", "end_state", "frames", "distance_m", "final_x_m", "final_y_m",
+                   "final_error_m", "max_path_error_m", "mean_path_error_m"});
+  CsvTable error_vs_distance({"variant", "run", "distance_m", "path_error_m"});
+  CsvTable paths({"variant", "run", "x_m", "y_m"});
+  for (std::size_t k = 0; k < taught.size(); k += 3) {
+    paths.AddRow({"teach", "teach", F(taught[k].x(), 6), F(taught[k].y(), 6)});
+  }
+  for (auto& [group, runs] : groups) {
+    std::sort(runs.begin(), runs.end());
+    std::vector<Eigen::Vector2d> finals;
+    int completed = 0;
+    double max_error = 0;
+    for (const fs::path& run_dir : runs) {
+      const io::LoggedRun run = io::ReadLoggedRun(run_dir, read_options);
+      const Path path = RunPositions(run, &local);
+      const std::string name = run_dir.filename().string();
+      const std::string state = LastDecisionState(run_dir);
+      const bool done = state.empty() || state == "finished";
+      completed += done;
+      double travelled = 0, next_sample = 0, max_path_error = 0, sum_path_error = 0;
+      for (std::size_t k = 0; k < path.size(); ++k) {
+        if (k > 0) travelled += (path[k] - path[k - 1]).norm();
+        const double e = DistanceToPolyline(path[k], taught);
+        max_path_error = std::max(max_path_error, e);
+        sum_path_error += e;
+        if (travelled >= next_sample) {
+          error_vs_distance.AddRow({group, name, F(travelled), F(e)});
+          next_sample += 0.5;
+        }
+        if (k % 3 == 0) paths.AddRow({group, name, F(path[k].x(), 6), F(path[k].y(), 6)});
+      }
+      const double final_error = (path.back() - goal).norm();
+      max_error = std::max(max_error, final_error);
+      finals.push_back(path.back());
+      trials.AddRow({group, name, done ? "1" : "0", state.empty() ? "unknown" : state, std::to_string(run.frames.size()),
+                     F(travelled), F(path.back().x(), 6), F(path.back().y(), 6), F(final_error),
+                     F(max_path_error), F(sum_path_error / path.size())});
+    }
+    Eigen::Vector2d mu = Eigen::Vector2d::Zero();
+    for (const auto& x : finals) mu += x;
+    mu /= static_cast<double>(finals.size());
+    double acc = 0, rep = 0;
+    for (const auto& x : finals) {
+      acc += (x - goal).squaredNorm();
+      rep += (x - mu).squaredNorm();
+    }
+    acc = std::sqrt(acc / finals.size());
+    rep = std::sqrt(rep / finals.size());
+    const auto ref = DissertationReference(scenario, group);
+    result.table.AddRow({scenario, group, std::to_string(finals.size()), std::to_string(completed), F(acc), F(rep),
+                         F(max_error), ref ? F(ref->accuracy_m) : "", ref ? F(ref->repeatability_m) : "",
+                         ref ? F(ref->max_error_m) : ""});
+    nlohmann::json m = {{"accuracy_m", acc},
+                        {"repeatability_m", rep},
+                        {"max_error_m", max_error},
+                        {"trials", finals.size()},
+                        {"trials_completed", completed}};
+    if (ref) {
+      m["dissertation"] = {{"accuracy_m", ref->accuracy_m},
+                           {"repeatability_m", ref->repeatability_m},
+                           {"max_error_m", ref->max_error_m}};
+    }
+    result.summary.metrics[group] = m;
+  }
+  double taught_length = 0;
+  for (std::size_t k = 1; k < taught.size(); ++k) taught_length += (taught[k] - taught[k - 1]).norm();
+  result.summary.metrics["taught_path_length_m"] = taught_length;
+  result.summary.config["runs_dir"] = runs_dir.string();
+  result.summary.config["scenario"] = scenario;
+  result.summary.config["positions_from"] = local ? "gnss" : "ground truth";
+
+  EnsureOutputDir(out_dir);
+  result.table.Write(out_dir / "table_3_1.csv");
+  trials.Write(out_dir / "trials.csv");
+  error_vs_distance.Write(out_dir / "error_vs_distance.csv");
+  paths.Write(out_dir / "paths.csv");
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+namespace {
+
+struct TrialTask {
+  pathfollow::Variant variant;
+  int trial;
+};
+
+struct TrialOutcome {
+  bool completed = false;
+  int frames = 0;
+  int stops = 0;
+  double replay_step_us = 0;  // mean time of Replayer::Step
+  double render_s = 0;
+};
+
+Pose2 PerturbedStart(const sim::Scenario& s, const PathfollowSimOptions& o, int trial) {
+  std::mt19937 rng(o.seed * 7919u + static_cast<std::uint32_t>(trial) * 104729u + 17u);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double along = o.start_along_sigma_m * n(rng), lateral = o.start_lateral_sigma_m * n(rng);
+  const double heading = o.start_heading_sigma_deg * std::numbers::pi / 180.0 * n(rng);
+  const double c = std::cos(s.start.theta_rad), sn = std::sin(s.start.theta_rad);
+  return {s.start.x_m + c * along - sn * lateral, s.start.y_m + sn * along + c * lateral, s.start.theta_rad + heading};
+}
+
+TrialOutcome RunTrial(const PathfollowSimOptions& o, const io::TeachDatabase& db, int teach_frames,
+                      const TrialTask& task, const fs::path& dir) {
+  sim::Scenario scenario = sim::MakeScenario(o.scenario, o.seed);
+  sim::SessionOptions so;
+  so.seed = o.seed + 1000u * static_cast<std::uint32_t>(task.trial + 1);
+  so.camera = o.camera;
+  so.width_px = o.width_px;
+  so.height_px = o.height_px;
+  so.replay = true;
+  so.start = PerturbedStart(scenario, o, task.trial);
+  sim::SimSession session(std::move(scenario), so);
+  io::LoggedRunWriterOptions wo;
+  wo.overwrite = true;
+  wo.image_extension = o.image_extension;
+  io::LoggedRunWriter writer = io::LoggedRunWriter::Create(dir, session.RunInfo(), wo);
+  pathfollow::ReplayOptions ro = o.replay;
+  ro.variant = task.variant;
+  ro.seed = so.seed;
+  pathfollow::Replayer replayer(&db, ro);
+  CsvTable decisions({"t_s", "segment", "state", "v_mps", "omega_radps", "features", "votes_left", "votes_right",
+                      "delta", "heading_right_rad", "vision_heading_right_rad", "odometry_heading_right_rad",
+                      "roll_rad", "reason"});
+  TrialOutcome out;
+  const int limit = static_cast<int>(o.timeout_factor * teach_frames + 10.0 * session.scenario().rate_hz);
+  double step_s = 0;
+  bool was_stopped = false;
+  cv::Mat gray;
+  for (int k = 0; k < limit; ++k) {
+    const sim::SimFrame& f = session.frame();
+    writer.AppendFrame(session.Record(), f.images);
+    ++out.frames;
+    cv::cvtColor(f.images[0], gray, cv::COLOR_BGR2GRAY);
+    const auto t0 = std::chrono::steady_clock::now();
+    const pathfollow::ReplayDecision d = replayer.Step(gray, f.t_s, f.odometry);
+    step_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool stopped = d.state == pathfollow::ReplayState::kStopped;
+    out.stops += stopped && !was_stopped;
+    was_stopped = stopped;
+    decisions.AddRow({F(f.t_s, 6), std::to_string(d.segment), std::string(pathfollow::ToString(d.state)), F(d.v_mps),
+                      F(d.omega_radps), std::to_string(d.features), std::to_string(d.votes_left),
+                      std::to_string(d.votes_right), F(d.delta), F(d.heading_right_rad), F(d.vision_heading_right_rad),
+                      F(d.odometry_heading_right_rad), F(d.roll_rad), d.reason});
+    if (d.state == pathfollow::ReplayState::kFinished) {
+      out.completed = true;
+      break;
+    }
+    session.Step(d.v_mps, d.omega_radps);
+  }
+  writer.Close();
+  decisions.Write(dir / "decisions.csv");
+  out.replay_step_us = out.frames > 0 ? 1e6 * step_s / out.frames : 0;
+  out.render_s = session.render_seconds();
+  return out;
+}
+
+}  // namespace
+
+PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path& out_dir) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("eval pathfollow: " + error);
+  EnsureOutputDir(out_dir);
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  // Teach once, by the scenario's teleoperation script.
+  const fs::path teach_dir = out_dir / "teach";
+  int teach_frames = 0;
+  {
+    sim::SessionOptions so;
+    so.seed = o.seed;
+    so.camera = o.camera;
+    so.width_px = o.width_px;
+    so.height_px = o.height_px;
+    sim::SimSession session(sim::MakeScenario(o.scenario, o.seed), so);
+    io::LoggedRunWriterOptions wo;
+    wo.overwrite = true;
+    wo.image_extension = o.image_extension;
+    io::LoggedRunWriter writer = io::LoggedRunWriter::Create(teach_dir, session.RunInfo(), wo);
+    sim::TeleopDriver driver(session.scenario().teleop);
+    const int limit = static_cast<int>(600.0 * session.scenario().rate_hz);
+    for (int k = 0; k < limit; ++k) {
+      writer.AppendFrame(session.Record(), session.frame().images);
+      ++teach_frames;
+      const Eigen::Vector2d cmd = driver.Command(session.frame().truth, so.robot);
+      if (driver.done()) break;
+      session.Step(cmd.x(), cmd.y());
+    }
+    writer.Close();
+  }
+  const auto teach_t0 = std::chrono::steady_clock::now();
+  const io::TeachDatabase built = TeachFromLoggedRun(teach_dir, o.teach);
+  const double teach_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - teach_t0).count();
+  io::WriteTeachDatabase(out_dir / "teach.db", built);
+  const io::TeachDatabase db = io::ReadTeachDatabase(out_dir / "teach.db");
+
+  std::vector<TrialTask> tasks;
+  for (const pathfollow::Variant v : o.variants) {
+    for (int t = 0; t < o.trials; ++t) tasks.push_back({v, t});
+  }
+  std::vector<TrialOutcome> outcomes(tasks.size());
+  std::vector<std::string> errors(tasks.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  Progress progress("eval pathfollow " + o.scenario + " trials", tasks.size(), o.progress);
+  auto worker = [&] {
+    for (std::size_t i = next++; i < tasks.size(); i = next++) {
+      const fs::path dir = out_dir / "replays" / std::string(pathfollow::ToString(tasks[i].variant)) /
+                           fmt::format("trial_{:02d}", tasks[i].trial);
+      try {
+        outcomes[i] = RunTrial(o, db, teach_frames, tasks[i], dir);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.Tick();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(o.jobs, static_cast<int>(tasks.size())); ++j) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    if (!errors[i].empty()) throw InputError(fmt::format("eval pathfollow: trial {} ({}): {}", tasks[i].trial,
+                                                         pathfollow::ToString(tasks[i].variant), errors[i]));
+  }
+
+  PathfollowResult result = EvaluatePathfollowRuns(out_dir, out_dir, o.scenario);
+  double step_us = 0, render_s = 0;
+  std::size_t frames = 0;
+  std::map<std::string, int> stops;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    step_us += outcomes[i].replay_step_us * outcomes[i].frames;
+    frames += static_cast<std::size_t>(outcomes[i].frames);
+    render_s += outcomes[i].render_s;
+    stops[std::string(pathfollow::ToString(tasks[i].variant))] += outcomes[i].stops;
+  }
+  for (const auto& [variant, n] : stops) result.summary.metrics[variant]["stop_events"] = n;
+  std::size_t taught_features = 0;
+  for (const auto& s : db.segments) taught_features += s.features.size();
+  result.summary.metrics["teach_segments"] = db.segments.size();
+  result.summary.metrics["teach_frames"] = teach_frames;
+  result.summary.metrics["taught_features_per_segment"] =
+      static_cast<double>(taught_features) / static_cast<double>(db.segments.size());
+  result.summary.timing["us_per_replay_step"] = frames > 0 ? step_us / frames : 0.0;
+  result.summary.timing["replay_frames"] = frames;
+  result.summary.timing["fps_render_" + std::to_string(o.width_px) + "x" + std::to_string(o.height_px)] =
+      render_s > 0 ? frames / render_s : 0.0;
+  result.summary.timing["teach_build_s"] = teach_build_s;
+  result.summary.timing["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  result.summary.config = {{"mode", "sim"},
+                           {"scenario", o.scenario},
+                           {"trials", o.trials},
+                           {"seed", o.seed},
+                           {"camera", o.camera},
+                           {"width_px", o.width_px},
+                           {"height_px", o.height_px},
+                           {"start_lateral_sigma_m", o.start_lateral_sigma_m},
+                           {"start_along_sigma_m", o.start_along_sigma_m},
+                           {"start_heading_sigma_deg", o.start_heading_sigma_deg},
+                           {"segment_s", o.teach.segment_s},
+                           {"gamma_rad_per_px", o.replay.gamma_rad_per_px},
+                           {"beta", o.replay.beta},
+                           {"jobs", o.jobs}};
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+std::string PathfollowResult::BriefReport() const {
+  std::ostringstream out;
+  out << "variant        trials done  accuracy_m  repeatability_m  max_error_m\n";
+  for (const auto& [key, m] : summary.metrics.items()) {
+    if (!m.is_object() || !m.contains("accuracy_m")) continue;
+    out << fmt::format("{:<14} {:>6} {:>4}  {:>10.3f}  {:>15.3f}  {:>11.3f}\n", key, m["trials"].get<int>(),
+                       m["trials_completed"].get<int>(), m["accuracy_m"].get<double>(),
+                       m["repeatability_m"].get<double>(), m["max_error_m"].get<double>());
+  }
+  return out.str();
+}
+
+}  // namespace otsv::eval

@@ -1,0 +1,100 @@
+#include "otsv/io/teach_db.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <fstream>
+#include <limits>
+
+#include "test_util.h"
+
+namespace otsv::io {
+namespace {
+
+TeachDatabase SmallDatabase() {
+  TeachDatabase db;
+  db.width_px = 32;
+  db.height_px = 24;
+  db.cx_px = 15.5;
+  db.cy_px = 11.5;
+  db.rate_hz = 30;
+  db.camera = "front";
+  db.source_run = "sim:lab";
+  for (int s = 0; s < 2; ++s) {
+    TeachSegment g;
+    g.first_frame = s * 30;
+    g.last_frame = s * 30 + 30;
+    g.duration_s = 1.0;
+    g.length_m = 0.6;
+    g.heading_change_rad = 0.1 * s;
+    g.max_heading_variation_rad = 0.12 * s;
+    g.profile = {{0, 0, 0.6}, {0.3, 0.05 * s, 0.6}, {0.6, 0.1 * s, 0.6}};
+    g.features = {{{3.5f, 4.25f}, {2.0f, 4.5f}}, {{20.f, 10.f}, {22.5f, 11.f}}};
+    g.first_image = cv::Mat(24, 32, CV_8UC1);
+    cv::randu(g.first_image, 0, 255);
+    db.segments.push_back(g);
+  }
+  return db;
+}
+
+using TeachDbTest = otsv::testing::TempDirTest;
+
+TEST_F(TeachDbTest, RoundTripKeepsEverything) {
+  const TeachDatabase db = SmallDatabase();
+  WriteTeachDatabase(dir_ / "teach.db", db);
+  const TeachDatabase back = ReadTeachDatabase(dir_ / "teach.db");
+  EXPECT_EQ(back.width_px, 32);
+  EXPECT_EQ(back.camera, "front");
+  EXPECT_EQ(back.source_run, "sim:lab");
+  ASSERT_EQ(back.segments.size(), 2u);
+  for (std::size_t s = 0; s < 2; ++s) {
+    EXPECT_EQ(back.segments[s].first_frame, db.segments[s].first_frame);
+    EXPECT_DOUBLE_EQ(back.segments[s].heading_change_rad, db.segments[s].heading_change_rad);
+    ASSERT_EQ(back.segments[s].profile.size(), 3u);
+    EXPECT_DOUBLE_EQ(back.segments[s].profile[1].heading_rad, db.segments[s].profile[1].heading_rad);
+    ASSERT_EQ(back.segments[s].features.size(), 2u);
+    EXPECT_EQ(back.segments[s].features[0].first_px, db.segments[s].features[0].first_px);
+    EXPECT_EQ(back.segments[s].features[1].milestone_px, db.segments[s].features[1].milestone_px);
+    EXPECT_EQ(cv::norm(back.segments[s].first_image, db.segments[s].first_image, cv::NORM_INF), 0.0);
+  }
+}
+
+TEST_F(TeachDbTest, DamagedFilesFailWithAClearError) {
+  WriteTeachDatabase(dir_ / "teach.db", SmallDatabase());
+  const std::string bytes = otsv::testing::ReadAll(dir_ / "teach.db");
+  auto write = [&](const std::string& name, const std::string& content) {
+    std::ofstream(dir_ / name, std::ios::binary) << content;
+    return dir_ / name;
+  };
+  // Cut anywhere: a truncation error, never a crash or a half-read database.
+  for (std::size_t cut : {std::size_t{5}, std::size_t{20}, bytes.size() / 2, bytes.size() - 1}) {
+    const auto path = write("cut.db", bytes.substr(0, cut));
+    const std::string e = otsv::testing::InputErrorOf([&] { ReadTeachDatabase(path); });
+    EXPECT_NE(e.find("cut.db"), std::string::npos) << e;
+    EXPECT_TRUE(e.find("truncated") != std::string::npos || e.find("magic") != std::string::npos) << cut << ": " << e;
+  }
+  std::string flipped = bytes;
+  flipped[bytes.size() - 100] ^= 0x40;  // inside the last image
+  EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(write("flip.db", flipped)); }).find("checksum"), std::string::npos);
+  std::string newer = bytes;
+  newer[10] = 2;  // the version
+  EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(write("v2.db", newer)); }).find("version 2 is not supported"),
+            std::string::npos);
+  EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(write("x.db", "hello")); }).find("not a teach database"),
+            std::string::npos);
+  EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(dir_ / "missing.db"); }).find("cannot open"), std::string::npos);
+}
+
+TEST_F(TeachDbTest, InvalidDatabaseIsNotWrittenAndThePreviousFileSurvives) {
+  WriteTeachDatabase(dir_ / "teach.db", SmallDatabase());
+  const std::string before = otsv::testing::ReadAll(dir_ / "teach.db");
+  TeachDatabase bad = SmallDatabase();
+  bad.segments[1].features[0].milestone_px.x = std::numeric_limits<float>::quiet_NaN();
+  const std::string e = otsv::testing::InputErrorOf([&] { WriteTeachDatabase(dir_ / "teach.db", bad); });
+  EXPECT_NE(e.find("not finite"), std::string::npos) << e;
+  EXPECT_EQ(otsv::testing::ReadAll(dir_ / "teach.db"), before);
+}
+
+}  // namespace
+}  // namespace otsv::io

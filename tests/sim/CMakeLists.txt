@@ -1,5 +1,6 @@
 otsv_add_test(sim_test
   SOURCES
+    door_test.cc
     renderer_test.cc
     robot_test.cc
     scenario_test.cc

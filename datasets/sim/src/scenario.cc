@@ -123,6 +123,7 @@ struct ScenarioEntry {
 constexpr ScenarioEntry kScenarios[] = {
     {"lab", MakeLab},
     {"hallway", MakeHallway},
+    {"corridor_doors", detail::MakeCorridorDoors},
 };
 
 }  // namespace

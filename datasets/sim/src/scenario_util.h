@@ -31,5 +31,7 @@ inline void AddBox(World* w, double x, double y, double sx, double sy, double sz
 }
 
 // Scenario builders defined in their own files (registered in scenario.cc's kScenarios).
+// scenario_corridor_doors.cc: the corridor of Sec. 5.9 with 25 doors (otsv/sim/door.h).
+Scenario MakeCorridorDoors(std::uint32_t seed);
 
 }  // namespace otsv::sim::detail

@@ -1,5 +1,6 @@
 otsv_add_test(sim_test
   SOURCES
+    door_db_test.cc
     door_test.cc
     renderer_test.cc
     robot_test.cc
@@ -9,4 +10,4 @@ otsv_add_test(sim_test
     textures_test.cc
     wide_camera_test.cc
     world_test.cc
-  DEPS otsv::sim otsv::io otsv::klt otsv::image opencv_imgproc)
+  DEPS otsv::sim otsv::datasets otsv::io otsv::klt otsv::image opencv_imgproc)

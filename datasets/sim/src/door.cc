@@ -108,8 +108,8 @@ LeafFrame MakeLeafFrame(const WallFrame& f, const DoorSpec& d) {
 
 // A box on the leaf, centred at leaf coordinates (s, q, z) with sizes along a, b and z.
 void AddLeafBox(const LeafFrame& leaf, double s, double q, double z, double ss, double sq, double sz,
-                const std::string& texture, float shade, std::vector<WorldQuad>* quads) {
-  AddShadedBox(leaf.P(s, q, z), Eigen::Vector3d(ss, sq, sz), leaf.yaw_rad, texture, 0.25, shade, quads);
+                const std::string& texture, float shade, std::vector<WorldQuad>* quads, double tile_m = 0.25) {
+  AddShadedBox(leaf.P(s, q, z), Eigen::Vector3d(ss, sq, sz), leaf.yaw_rad, texture, tile_m, shade, quads);
 }
 
 void AddDoor(const WallFrame& f, const WallSpec& wall, const DoorSpec& d, std::vector<WorldQuad>* quads) {
@@ -145,8 +145,15 @@ void AddDoor(const WallFrame& f, const WallSpec& wall, const DoorSpec& d, std::v
   const double leaf_w = d.width_m - 2 * kClearanceM;
   const double leaf_h = h - d.gap_m - kClearanceM;
   const double lt = d.leaf_thickness_m;
+  // The two broad faces with their texture turned a quarter (u up the leaf): wood grain
+  // runs along a door's height, not across it as on floor boards.
+  const std::size_t leaf_first = quads->size();
   AddLeafBox(leaf, 0.5 * leaf_w, 0.5 * lt, d.gap_m + 0.5 * leaf_h, leaf_w, lt, leaf_h, d.leaf_texture,
-             d.leaf_shade, quads);
+             d.leaf_shade, quads, 0.6);
+  for (const std::size_t k : {leaf_first, leaf_first + 2}) {  // AddBoxFaces' sides 0 and 2
+    auto& c = (*quads)[k].corners_m;
+    c = {c[1], c[2], c[3], c[0]};
+  }
   // Kick plate on the front face (Sec. 5.3.4), a thin plate across the leaf's bottom.
   if (d.kick_plate_height_m > 0) {
     const double kh = d.kick_plate_height_m;

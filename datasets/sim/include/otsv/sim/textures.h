@@ -31,14 +31,22 @@ enum class TextureKind {
   kCloth,     // woven threads (twill or plain weave), plain, striped or checked (shirts)
   kConcrete,  // mid grey, mottled, with small dark pores
   kTiles,     // square tiles with grout lines, per-tile shade, faint marbling
+  // Kinds for people (otsv/sim/person.h), appended after the surfaces:
+  kFace,      // a frontal face, brow to chin, filling the square: brows, eye sockets, eyes,
+              // nose with lit bridge and dark nostrils, cheeks, lips, jaw shading; skin
+              // tone by seed. Not a repeating pattern (map it once, u and v 0..1); its
+              // border is plain skin, so it still wraps without a seam.
+  kHair,      // hair: fine strands along x, colour by seed (black, browns, blonde, grey)
 };
 
 inline constexpr TextureKind kAllTextureKinds[] = {
     TextureKind::kBrick,   TextureKind::kPlaster, TextureKind::kWood,
     TextureKind::kAsphalt, TextureKind::kGrass,   TextureKind::kFoliage,
-    TextureKind::kCloth,   TextureKind::kConcrete, TextureKind::kTiles};
+    TextureKind::kCloth,   TextureKind::kConcrete, TextureKind::kTiles,
+    TextureKind::kFace,    TextureKind::kHair};
 
-// "brick", "plaster", "wood", "asphalt", "grass", "foliage", "cloth", "concrete", "tiles".
+// "brick", "plaster", "wood", "asphalt", "grass", "foliage", "cloth", "concrete", "tiles",
+// "face", "hair".
 std::string_view ToString(TextureKind kind);
 // The inverse of ToString (exact, lower case); nullopt for an unknown name.
 std::optional<TextureKind> TextureKindFromString(std::string_view name);

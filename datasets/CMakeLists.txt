@@ -19,10 +19,12 @@ otsv_add_library(sim
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/sim/include"
   SOURCES
     sim/src/contact_sheet.cc
+    sim/src/person.cc
     sim/src/pinhole_camera.cc
     sim/src/renderer.cc
     sim/src/robot.cc
     sim/src/scenario.cc
+    sim/src/scenario_people.cc
     sim/src/sensor.cc
     sim/src/session.cc
     sim/src/sim_camera.cc

@@ -1,5 +1,7 @@
 otsv_add_test(sim_test
   SOURCES
+    person_sequence_test.cc
+    person_test.cc
     renderer_test.cc
     robot_test.cc
     scenario_test.cc
@@ -8,4 +10,4 @@ otsv_add_test(sim_test
     textures_test.cc
     wide_camera_test.cc
     world_test.cc
-  DEPS otsv::sim otsv::io otsv::klt otsv::image opencv_imgproc)
+  DEPS otsv::sim otsv::io otsv::klt otsv::image opencv_imgproc opencv_objdetect)

@@ -123,6 +123,8 @@ struct ScenarioEntry {
 constexpr ScenarioEntry kScenarios[] = {
     {"lab", MakeLab},
     {"hallway", MakeHallway},
+    {"occluders", detail::MakeOccluders},
+    {"person_follow", detail::MakePersonFollow},
 };
 
 }  // namespace

@@ -32,4 +32,8 @@ inline void AddBox(World* w, double x, double y, double sx, double sy, double sz
 
 // Scenario builders defined in their own files (registered in scenario.cc's kScenarios).
 
+// scenario_people.cc: people and vehicles (Sec. 3.4.2, Sec. 4.5).
+Scenario MakeOccluders(std::uint32_t seed);
+Scenario MakePersonFollow(std::uint32_t seed);
+
 }  // namespace otsv::sim::detail

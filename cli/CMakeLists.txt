@@ -7,6 +7,7 @@ add_executable(otsv
   report_commands.cc
   run_commands.cc
   sim_commands.cc
+  sim_person_command.cc
   version_command.cc)
 target_link_libraries(otsv PRIVATE
   otsv::base otsv::datasets otsv::eval otsv::reports otsv::sim

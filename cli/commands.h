@@ -40,6 +40,7 @@ void AddSimCommands(CLI::App* app, CommandTable* table);
 void AddBenchCommands(CLI::App* app, CommandTable* table);
 void AddReportCommand(CLI::App* app, CommandTable* table);
 void AddVersionCommand(CLI::App* app, CommandTable* table);
+void AddSimPersonCommand(CLI::App* sim, CommandTable* table);
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

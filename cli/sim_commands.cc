@@ -108,6 +108,7 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
       ->type_name("FILE");
   sheet->add_option("--seed", sheet_args->seed, "Scenario seed")->capture_default_str();
   table->Add(sheet, [sheet_args] { return RunSimSheet(*sheet_args); });
+  AddSimPersonCommand(sim, table);
 }
 
 }  // namespace otsv::cli

@@ -8,6 +8,7 @@ add_executable(otsv
   run_commands.cc
   sim_commands.cc
   sim_doors_db_command.cc
+  sim_person_command.cc
   version_command.cc)
 target_link_libraries(otsv PRIVATE
   otsv::base otsv::datasets otsv::eval otsv::reports otsv::sim

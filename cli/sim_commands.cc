@@ -109,6 +109,7 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
   sheet->add_option("--seed", sheet_args->seed, "Scenario seed")->capture_default_str();
   table->Add(sheet, [sheet_args] { return RunSimSheet(*sheet_args); });
   AddSimDoorsDbCommand(sim, table);
+  AddSimPersonCommand(sim, table);
 }
 
 }  // namespace otsv::cli

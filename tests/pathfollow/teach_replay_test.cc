@@ -49,7 +49,9 @@ TEST(TeachTest, SegmentsTileThePathWithSurvivingFeatures) {
   double length = 0;
   for (std::size_t s = 0; s < db.segments.size(); ++s) {
     const io::TeachSegment& g = db.segments[s];
-    if (s > 0) EXPECT_EQ(g.first_frame, db.segments[s - 1].last_frame);
+    if (s > 0) {
+      EXPECT_EQ(g.first_frame, db.segments[s - 1].last_frame);
+    }
     EXPECT_EQ(g.profile.size(), static_cast<std::size_t>(g.last_frame - g.first_frame + 1));
     EXPECT_GE(g.features.size(), 20u) << "segment " << s;
     EXPECT_LE(g.features.size(), 60u);

@@ -24,8 +24,10 @@ cv::Mat RenderStart(const Scenario& s) {
 }
 
 TEST(ScenarioTest, UnknownScenarioNamesTheBuiltOnes) {
-  EXPECT_THAT(testing::InputErrorOf([] { MakeScenario("moon", 1); }),
-              HasSubstr("unknown scenario 'moon' (built: lab, hallway)"));
+  const std::string error = testing::InputErrorOf([] { MakeScenario("moon", 1); });
+  EXPECT_THAT(error, HasSubstr("unknown scenario 'moon' (built: lab, hallway, "));
+  for (const std::string& name : ScenarioNames()) EXPECT_THAT(error, HasSubstr(name));
+  EXPECT_GE(ScenarioNames().size(), 5u);
 }
 
 TEST(ScenarioTest, TeleopDrivesTheLabPathToItsEnd) {

@@ -124,6 +124,8 @@ constexpr ScenarioEntry kScenarios[] = {
     {"lab", MakeLab},
     {"hallway", MakeHallway},
     {"corridor_doors", detail::MakeCorridorDoors},
+    {"occluders", detail::MakeOccluders},
+    {"person_follow", detail::MakePersonFollow},
 };
 
 }  // namespace

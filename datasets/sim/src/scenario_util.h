@@ -34,4 +34,8 @@ inline void AddBox(World* w, double x, double y, double sx, double sy, double sz
 // scenario_corridor_doors.cc: the corridor of Sec. 5.9 with 25 doors (otsv/sim/door.h).
 Scenario MakeCorridorDoors(std::uint32_t seed);
 
+// scenario_people.cc: people and vehicles (Sec. 3.4.2, Sec. 4.5).
+Scenario MakeOccluders(std::uint32_t seed);
+Scenario MakePersonFollow(std::uint32_t seed);
+
 }  // namespace otsv::sim::detail

@@ -716,6 +716,241 @@ cv::Mat Tiles(int n, Rng& rng) {
   return out;
 }
 
+// Facade: one bay of a building, a 3 m square: a window (two casements and a transom in a
+// light frame, glass reflecting the sky brighter at the top) with a sill and its shadow,
+// in a wall of the seed's colour, and the floor slab's band across the top and bottom edge
+// (centred on the seam, so bays stack without a step).
+cv::Mat Facade(int n, Rng& rng) {
+  static const cv::Vec3f kWalls[] = {Bgr(178, 196, 212), Bgr(150, 152, 156), Bgr(82, 96, 158),
+                                     Bgr(206, 212, 218), Bgr(112, 160, 196), Bgr(120, 132, 140)};
+  const cv::Vec3f wall = kWalls[rng.Int(static_cast<int>(std::size(kWalls)))];
+  const cv::Vec3f glass = Bgr(rng.Uniform(70, 100), rng.Uniform(60, 80), rng.Uniform(45, 65));
+  const cv::Vec3f frame = rng.Chance(0.5) ? Bgr(215, 218, 220) : Bgr(60, 62, 66);
+  const double streak_angle = rng.Uniform(0.6, 1.1), streak_phase = rng.Uniform();
+  const cv::Mat low = Fbm(n, 2, 4, 0.55, rng);
+  const cv::Mat mid = Fbm(n, 16, 3, 0.6, rng);
+  const cv::Mat fine = Grain(n, rng.Fork(), 0.6);
+  // Window layout in tile units (row 0 at the top).
+  constexpr float kX0 = 0.22f, kX1 = 0.78f, kY0 = 0.22f, kY1 = 0.76f, kFrame = 0.022f;
+  constexpr float kTransom = 0.40f, kSillY1 = 0.79f, kSlab = 0.035f;
+  cv::Mat out(n, n, CV_32FC3);
+  for (int y = 0; y < n; ++y) {
+    cv::Vec3f* row = out.ptr<cv::Vec3f>(y);
+    const float v = (y + 0.5f) / n;
+    for (int x = 0; x < n; ++x) {
+      const float u = (x + 0.5f) / n;
+      const float s = fine.at<float>(y, x);
+      cv::Vec3f c = wall * (1.0f + 0.05f * low.at<float>(y, x) + 0.04f * mid.at<float>(y, x));
+      if (v < kSlab || v > 1 - kSlab) c *= 0.82f;  // the slab band
+      const bool in_window = u > kX0 && u < kX1 && v > kY0 && v < kY1;
+      if (in_window) {
+        const bool on_frame = u < kX0 + kFrame || u > kX1 - kFrame || v < kY0 + kFrame ||
+                              v > kY1 - kFrame || std::abs(u - 0.5f) < 0.5f * kFrame ||
+                              std::abs(v - kTransom) < 0.5f * kFrame;
+        if (on_frame) {
+          c = frame * (1.0f + 0.03f * mid.at<float>(y, x));
+        } else {
+          // Sky reflected brighter towards the top, and a soft diagonal streak.
+          const float sky = 1.0f + 0.9f * (kY1 - v) / (kY1 - kY0);
+          const double t = Wrap(u * std::cos(streak_angle) + v * std::sin(streak_angle) + streak_phase);
+          const float streak = 0.35f * static_cast<float>(std::exp(-t * t / 0.004));
+          c = glass * (sky + streak + 0.05f * low.at<float>(y, x));
+        }
+      } else if (u > kX0 - 0.02f && u < kX1 + 0.02f && v >= kY1 && v < kSillY1) {
+        c = Bgr(196, 198, 200) * (1.0f + 0.04f * mid.at<float>(y, x));  // the sill
+      } else if (u > kX0 - 0.02f && u < kX1 + 0.02f && v >= kSillY1 && v < kSillY1 + 0.03f) {
+        c *= 0.6f + 0.4f * (v - kSillY1) / 0.03f;  // its shadow on the wall
+      } else if (u > kX0 - 0.01f && u < kX1 + 0.01f && v > kY0 - 0.01f && v < kY1) {
+        c *= 0.75f;  // the reveal round the window
+      }
+      row[x] = c + cv::Vec3f(5 * s, 5 * s, 5 * s);
+    }
+  }
+  return out;
+}
+
+// Car paint: one colour of the usual palette (by seed), soft horizontal reflections of the
+// surroundings and fine metallic flecks; nearly flat, like a real car body.
+cv::Mat CarPaint(int n, Rng& rng) {
+  static const cv::Vec3f kPaints[] = {Bgr(232, 234, 236), Bgr(176, 176, 174), Bgr(38, 38, 40),
+                                      Bgr(40, 42, 160),   Bgr(140, 72, 30),   Bgr(62, 92, 44),
+                                      Bgr(108, 110, 112), Bgr(40, 120, 190)};
+  const cv::Vec3f paint = kPaints[rng.Int(static_cast<int>(std::size(kPaints)))];
+  const cv::Mat streaks = Fbm(n, 2, 3, 0.5, rng, 4);
+  const cv::Mat mid = Fbm(n, 8, 2, 0.5, rng);
+  const cv::Mat fine = Grain(n, rng.Fork(), 0.5);
+  cv::Mat out(n, n, CV_32FC3);
+  for (int y = 0; y < n; ++y) {
+    cv::Vec3f* row = out.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < n; ++x) {
+      const float m = 1.0f + 0.10f * streaks.at<float>(y, x) + 0.03f * mid.at<float>(y, x);
+      const float s = 4.0f * fine.at<float>(y, x);
+      row[x] = paint * m + Bgr(18, 18, 18) * std::max(0.0f, streaks.at<float>(y, x) - 1.0f) +
+               cv::Vec3f(s, s, s);
+    }
+  }
+  return out;
+}
+
+// Gravel: packed brown dirt with about 2400 small stones and 140 pebbles, each pebble with
+// a shadow to the lower right and a highlight to the upper left.
+cv::Mat Gravel(int n, Rng& rng) {
+  struct Stone {
+    double x, y, a, b, angle;
+    cv::Vec3f colour;
+  };
+  std::vector<Stone> small(2400), pebbles(140);
+  auto stone_colour = [&](double lo, double hi) {
+    const double g = rng.Uniform(lo, hi), warm = rng.Uniform(0.0, 0.25);
+    return Bgr(g * (1 - warm), g * (1 - 0.3 * warm), g);
+  };
+  for (Stone& s : small) {
+    s.x = rng.Uniform() * n;
+    s.y = rng.Uniform() * n;
+    s.a = n * (0.002 + 0.004 * std::pow(rng.Uniform(), 2.0));
+    s.b = s.a * rng.Uniform(0.5, 1.0);
+    s.angle = rng.Uniform(0, 180);
+    s.colour = stone_colour(60, 190);
+  }
+  for (Stone& s : pebbles) {
+    s.x = rng.Uniform() * n;
+    s.y = rng.Uniform() * n;
+    s.a = n * rng.Uniform(0.009, 0.022);
+    s.b = s.a * rng.Uniform(0.55, 0.95);
+    s.angle = rng.Uniform(0, 180);
+    s.colour = stone_colour(100, 200);
+  }
+  const cv::Mat low = Fbm(n, 3, 4, 0.6, rng);
+  const cv::Mat fine = Grain(n, rng.Fork(), 0.5);
+  cv::Mat dirt(n, n, CV_32FC3);
+  for (int y = 0; y < n; ++y) {
+    cv::Vec3f* row = dirt.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < n; ++x) row[x] = Bgr(78, 100, 122) * (1.0f + 0.15f * low.at<float>(y, x));
+  }
+  cv::Mat canvas = PadCanvas(ToU8(dirt));
+  for (const Stone& s : small) {
+    ForEachWrap(s.x, s.y, s.a + 1, n, [&](double dx, double dy) {
+      cv::ellipse(canvas, Fix(s.x + dx, s.y + dy), cv::Size(Fix(s.a, s.b)), s.angle, 0, 360,
+                  ToScalar(s.colour), cv::FILLED, cv::LINE_AA, kShift);
+    });
+  }
+  for (const Stone& s : pebbles) {
+    const double off = 0.25 * s.a;
+    ForEachWrap(s.x, s.y, s.a + off + 1, n, [&](double dx, double dy) {
+      cv::ellipse(canvas, Fix(s.x + dx + off, s.y + dy + off), cv::Size(Fix(s.a, s.b)), s.angle,
+                  0, 360, cv::Scalar(38, 48, 58), cv::FILLED, cv::LINE_AA, kShift);
+      cv::ellipse(canvas, Fix(s.x + dx, s.y + dy), cv::Size(Fix(s.a, s.b)), s.angle, 0, 360,
+                  ToScalar(s.colour), cv::FILLED, cv::LINE_AA, kShift);
+      cv::ellipse(canvas, Fix(s.x + dx - 0.3 * s.a, s.y + dy - 0.3 * s.b),
+                  cv::Size(Fix(0.35 * s.a, 0.3 * s.b)), s.angle, 0, 360,
+                  ToScalar(s.colour * 1.25f), cv::FILLED, cv::LINE_AA, kShift);
+    });
+  }
+  cv::Mat out = ToF32(UnpadCanvas(canvas));
+  AddNoise(out, fine, 6.0);
+  return out;
+}
+
+// A billboard: colour (CV_32FC3) and coverage (CV_8UC1, 0 or 255 with anti-aliased edges).
+struct Billboard {
+  cv::Mat colour;
+  cv::Mat alpha;
+};
+
+// A leafy crown inside the ellipse (cx, cy, rx, ry) in pixels: dark inner masses, then
+// clumps of leaves lit from the upper left (as Foliage, but cut out).
+void DrawCrown(double cx, double cy, double rx, double ry, int clumps, Rng& rng, Billboard* b) {
+  const int n = b->colour.rows;
+  const double g = rng.Uniform(95, 150);
+  const cv::Vec3f hue = Bgr(g * rng.Uniform(0.3, 0.5), g, g * rng.Uniform(0.45, 0.8));
+  cv::Mat canvas;
+  b->colour.convertTo(canvas, CV_8UC3);
+  // Inner masses: the crown is dense in the middle, ragged at the rim.
+  for (int i = 0; i < 7; ++i) {
+    const double a = rng.Uniform(0, 2 * std::numbers::pi), r = 0.35 * rng.Uniform();
+    const cv::Point c = Fix(cx + r * rx * std::cos(a), cy + r * ry * std::sin(a));
+    const cv::Size axes(Fix(0.55 * rx, 0.55 * ry));
+    cv::ellipse(canvas, c, axes, 0, 0, 360, ToScalar(hue * 0.28f), cv::FILLED, cv::LINE_AA, kShift);
+    cv::ellipse(b->alpha, c, axes, 0, 0, 360, cv::Scalar(255), cv::FILLED, cv::LINE_AA, kShift);
+  }
+  for (int k = 0; k < clumps; ++k) {
+    // A clump centre inside the ellipse (rejection sampling).
+    double ux = 0, uy = 0;
+    do {
+      ux = rng.Uniform(-1, 1);
+      uy = rng.Uniform(-1, 1);
+    } while (ux * ux + uy * uy > 1.0);
+    const double kx = cx + 0.85 * rx * ux, ky = cy + 0.85 * ry * uy;
+    const double radius = std::min(rx, ry) * rng.Uniform(0.12, 0.22);
+    for (int i = 0; i < 55; ++i) {
+      const double ox = 0.55 * radius * rng.Gauss(), oy = 0.55 * radius * rng.Gauss();
+      const double x = kx + ox, y = ky + oy;
+      const double a = n * rng.Uniform(0.008, 0.016), bb = a * rng.Uniform(0.35, 0.6);
+      const double angle = rng.Uniform(0, 180);
+      // Lit from the upper left: across the crown and within the clump.
+      const double lit = std::clamp(0.5 - 0.3 * ((x - cx) / rx + (y - cy) / ry) -
+                                        0.25 * (ox + oy) / radius, 0.0, 1.0) * 0.8 +
+                         0.2 * rng.Uniform();
+      const cv::Vec3f colour = hue * static_cast<float>(0.3 + 0.85 * lit);
+      cv::ellipse(canvas, Fix(x, y), cv::Size(Fix(a, bb)), angle, 0, 360, ToScalar(colour),
+                  cv::FILLED, cv::LINE_AA, kShift);
+      cv::ellipse(b->alpha, Fix(x, y), cv::Size(Fix(a, bb)), angle, 0, 360, cv::Scalar(255),
+                  cv::FILLED, cv::LINE_AA, kShift);
+    }
+  }
+  canvas.convertTo(b->colour, CV_32FC3);
+}
+
+Billboard NewBillboard(int n, const cv::Vec3f& fill) {
+  // Transparent pixels carry a leaf-like colour so that mipmaps do not darken the rim.
+  return {cv::Mat(n, n, CV_32FC3, ToScalar(fill)), cv::Mat::zeros(n, n, CV_8UC1)};
+}
+
+// Tree: a trunk from the bottom centre to the middle of a crown that fills the upper
+// two thirds; a few branches into the crown.
+Billboard Tree(int n, Rng& rng) {
+  Billboard b = NewBillboard(n, Bgr(34, 70, 44));
+  const double cx = n * rng.Uniform(0.47, 0.53), cy = n * rng.Uniform(0.34, 0.40);
+  const double rx = n * rng.Uniform(0.36, 0.45), ry = n * rng.Uniform(0.28, 0.33);
+  // Trunk: a tapered quadrilateral, bark with vertical streaks.
+  const double base_w = n * rng.Uniform(0.030, 0.045), top_w = 0.5 * base_w;
+  const double x0 = n * 0.5;
+  const std::vector<cv::Point> trunk = {Fix(x0 - base_w, n - 2.0), Fix(x0 + base_w, n - 2.0),
+                                        Fix(cx + top_w, cy), Fix(cx - top_w, cy)};
+  cv::Mat canvas;
+  b.colour.convertTo(canvas, CV_8UC3);
+  cv::fillConvexPoly(canvas, trunk, cv::Scalar(44, 58, 74), cv::LINE_AA, kShift);
+  cv::fillConvexPoly(b.alpha, trunk, cv::Scalar(255), cv::LINE_AA, kShift);
+  for (int k = 0; k < 4; ++k) {
+    const double a = rng.Uniform(-2.4, -0.7);  // up and to either side
+    const double len = rng.Uniform(0.5, 0.9) * std::min(rx, ry);
+    const double sy = cy + rng.Uniform(0.1, 0.5) * ry;
+    const cv::Point p0 = Fix(cx, sy), p1 = Fix(cx + len * std::cos(a) * (k % 2 ? -1 : 1), sy + len * std::sin(a));
+    const int thick = std::max(1, static_cast<int>(std::lround(0.6 * top_w)));
+    cv::line(canvas, p0, p1, cv::Scalar(40, 52, 66), thick, cv::LINE_AA, kShift);
+    cv::line(b.alpha, p0, p1, cv::Scalar(255), thick, cv::LINE_AA, kShift);
+  }
+  canvas.convertTo(b.colour, CV_32FC3);
+  // Bark streaks on the trunk only (where the crown does not cover it later).
+  const cv::Mat streaks = Fbm(n, 32, 2, 0.5, rng, 1);
+  for (int y = static_cast<int>(cy); y < n; ++y) {
+    cv::Vec3f* row = b.colour.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < n; ++x) {
+      if (std::abs(x - x0) < base_w + 2) row[x] *= 1.0f + 0.18f * streaks.at<float>(0, x);
+    }
+  }
+  DrawCrown(cx, cy, rx, ry, 46, rng, &b);
+  return b;
+}
+
+// Bush: a wide, low crown whose lower edge is at the bottom of the image.
+Billboard Bush(int n, Rng& rng) {
+  Billboard b = NewBillboard(n, Bgr(30, 64, 40));
+  const double ry = n * rng.Uniform(0.26, 0.34);
+  DrawCrown(n * 0.5, n * 0.97 - ry, n * rng.Uniform(0.40, 0.46), ry, 34, rng, &b);
+  return b;
+}
+
 // Keeps the luminance pattern, with the mean colour tint_bgr.
 void Recolour(cv::Mat& bgr, const cv::Scalar& tint) {
   cv::Mat luma(bgr.size(), CV_32F);
@@ -748,6 +983,11 @@ std::string_view ToString(TextureKind kind) {
     case TextureKind::kCloth: return "cloth";
     case TextureKind::kConcrete: return "concrete";
     case TextureKind::kTiles: return "tiles";
+    case TextureKind::kFacade: return "facade";
+    case TextureKind::kCarPaint: return "car_paint";
+    case TextureKind::kGravel: return "gravel";
+    case TextureKind::kTree: return "tree";
+    case TextureKind::kBush: return "bush";
   }
   return "unknown";
 }
@@ -756,7 +996,15 @@ std::optional<TextureKind> TextureKindFromString(std::string_view name) {
   for (TextureKind kind : kAllTextureKinds) {
     if (ToString(kind) == name) return kind;
   }
+  for (TextureKind kind : kBillboardTextureKinds) {
+    if (ToString(kind) == name) return kind;
+  }
   return std::nullopt;
+}
+
+bool IsBillboard(TextureKind kind) {
+  return std::find(std::begin(kBillboardTextureKinds), std::end(kBillboardTextureKinds), kind) !=
+         std::end(kBillboardTextureKinds);
 }
 
 cv::Mat MakeTexture(TextureKind kind, int size_px, std::uint32_t seed,
@@ -767,6 +1015,20 @@ cv::Mat MakeTexture(TextureKind kind, int size_px, std::uint32_t seed,
   }
   Rng rng(seed);
   const int n = size_px;
+  const bool tinted = tint_bgr[0] >= 0 && tint_bgr[1] >= 0 && tint_bgr[2] >= 0;
+  if (IsBillboard(kind)) {
+    Billboard b = kind == TextureKind::kTree ? Tree(n, rng) : Bush(n, rng);
+    // Nothing on the outermost pixels: GL_REPEAT's bilinear filter reads across the edge.
+    b.alpha.row(0).setTo(0);
+    b.alpha.row(n - 1).setTo(0);
+    b.alpha.col(0).setTo(0);
+    b.alpha.col(n - 1).setTo(0);
+    if (tinted) Recolour(b.colour, tint_bgr);
+    cv::Mat bgr, out;
+    b.colour.convertTo(bgr, CV_8UC3);
+    cv::merge(std::vector<cv::Mat>{bgr, b.alpha}, out);  // BGR + alpha -> BGRA
+    return out;
+  }
   cv::Mat f;
   switch (kind) {
     case TextureKind::kBrick: f = Brick(n, rng); break;
@@ -778,9 +1040,12 @@ cv::Mat MakeTexture(TextureKind kind, int size_px, std::uint32_t seed,
     case TextureKind::kCloth: f = Cloth(n, rng); break;
     case TextureKind::kConcrete: f = Concrete(n, rng); break;
     case TextureKind::kTiles: f = Tiles(n, rng); break;
+    case TextureKind::kFacade: f = Facade(n, rng); break;
+    case TextureKind::kCarPaint: f = CarPaint(n, rng); break;
+    case TextureKind::kGravel: f = Gravel(n, rng); break;
     default: throw std::invalid_argument("MakeTexture: unknown texture kind");
   }
-  if (tint_bgr[0] >= 0 && tint_bgr[1] >= 0 && tint_bgr[2] >= 0) Recolour(f, tint_bgr);
+  if (tinted) Recolour(f, tint_bgr);
   cv::Mat out;
   f.convertTo(out, CV_8UC3);  // rounds and saturates
   return out;

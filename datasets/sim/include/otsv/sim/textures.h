@@ -12,6 +12,11 @@
 //
 // Every kind but plaster is rich in corners for the KLT tracker; plaster is deliberately
 // almost flat (the untextured corridor of the 'hallway' scenario).
+//
+// Billboard kinds (tree, bush) are the exception to the tiling rule: cut-out images with an
+// alpha channel for the crossed billboards of outdoor scenes, transparent round the plant
+// and along every edge, drawn once per quad (top row at the quad's corners[0]) by the
+// renderer's alpha test. They are listed in kBillboardTextureKinds, not kAllTextureKinds.
 
 #include <opencv2/core/mat.hpp>
 
@@ -31,19 +36,34 @@ enum class TextureKind {
   kCloth,     // woven threads (twill or plain weave), plain, striped or checked (shirts)
   kConcrete,  // mid grey, mottled, with small dark pores
   kTiles,     // square tiles with grout lines, per-tile shade, faint marbling
+  kFacade,    // one window bay of a building (about 3 m square): wall, frame, glass, sill
+  kCarPaint,  // a car's paint: one colour (by seed), soft reflections, metallic flecks
+  kGravel,    // an unpaved path: packed brown dirt with pebbles lit from the upper left
+  // Billboards (CV_8UC4 BGRA, not tiling):
+  kTree,      // a deciduous tree: trunk from the bottom centre, a leafy crown above
+  kBush,      // a low, wide shrub sitting on the bottom edge
 };
 
 inline constexpr TextureKind kAllTextureKinds[] = {
     TextureKind::kBrick,   TextureKind::kPlaster, TextureKind::kWood,
     TextureKind::kAsphalt, TextureKind::kGrass,   TextureKind::kFoliage,
-    TextureKind::kCloth,   TextureKind::kConcrete, TextureKind::kTiles};
+    TextureKind::kCloth,   TextureKind::kConcrete, TextureKind::kTiles,
+    TextureKind::kFacade,  TextureKind::kCarPaint, TextureKind::kGravel};
 
-// "brick", "plaster", "wood", "asphalt", "grass", "foliage", "cloth", "concrete", "tiles".
+// The cut-out kinds with an alpha channel (see above).
+inline constexpr TextureKind kBillboardTextureKinds[] = {TextureKind::kTree, TextureKind::kBush};
+
+// Whether MakeTexture gives `kind` an alpha channel (a billboard).
+bool IsBillboard(TextureKind kind);
+
+// "brick", "plaster", "wood", "asphalt", "grass", "foliage", "cloth", "concrete", "tiles",
+// "facade", "car_paint", "gravel", "tree", "bush".
 std::string_view ToString(TextureKind kind);
 // The inverse of ToString (exact, lower case); nullopt for an unknown name.
 std::optional<TextureKind> TextureKindFromString(std::string_view name);
 
-// A CV_8UC3 BGR texture of size_px x size_px that tiles seamlessly. size_px must be a power
+// A CV_8UC3 BGR texture of size_px x size_px that tiles seamlessly (a billboard kind:
+// CV_8UC4 BGRA, alpha 0 or 255 with anti-aliased edges, not tiling). size_px must be a power
 // of two in 64..1024, else std::invalid_argument. The layout (number of bricks, boards,
 // tiles) is the same at every size; a larger size adds detail, so a texture stands for a
 // fixed patch of surface (about 0.9 m square for brick and tiles).
@@ -51,7 +71,8 @@ std::optional<TextureKind> TextureKindFromString(std::string_view name);
 // tint_bgr: when all three components are >= 0, the texture's luminance pattern is kept
 // and recoloured so that its mean colour is tint_bgr (e.g. a shirt of a given colour);
 // when any is < 0 (the default), the kind's natural colours are used, chosen by `seed`
-// where a kind has several (cloth colours and patterns, tile glazes).
+// where a kind has several (cloth colours and patterns, tile glazes, facade walls, car
+// colours, leaf greens). A billboard's tint recolours its colour channels only.
 cv::Mat MakeTexture(TextureKind kind, int size_px, std::uint32_t seed,
                     const cv::Scalar& tint_bgr = cv::Scalar(-1, -1, -1));
 

@@ -49,6 +49,7 @@ Renderer::Renderer(int width_px, int height_px)
   glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glDisable(GL_DITHER);  // byte-identical frames: no ordered dither
+  glAlphaFunc(GL_GEQUAL, 0.5f);  // for cut-out textures (AddTexture)
 }
 
 Renderer::~Renderer() {
@@ -63,7 +64,9 @@ Renderer::~Renderer() {
 }
 
 int Renderer::AddTexture(const cv::Mat& image) {
-  CV_Assert(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3));
+  CV_Assert(image.depth() == CV_8U &&
+            (image.channels() == 1 || image.channels() == 3 || image.channels() == 4));
+  const bool alpha = image.channels() == 4;
   cv::Mat bgr;
   if (image.channels() == 1) {
     cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
@@ -78,10 +81,11 @@ int Renderer::AddTexture(const cv::Mat& image) {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, bgr.cols, bgr.rows, 0, GL_BGR, GL_UNSIGNED_BYTE,
-               bgr.data);
+  glTexImage2D(GL_TEXTURE_2D, 0, alpha ? GL_RGBA8 : GL_RGB8, bgr.cols, bgr.rows, 0,
+               alpha ? GL_BGRA : GL_BGR, GL_UNSIGNED_BYTE, bgr.data);
   glGenerateMipmap(GL_TEXTURE_2D);
   textures_.push_back(id);
+  texture_has_alpha_.push_back(alpha);
   return static_cast<int>(textures_.size()) - 1;
 }
 
@@ -105,17 +109,40 @@ void Renderer::SetDynamicQuads(std::vector<TexturedQuad> quads) {
 }
 
 void Renderer::DrawQuads(const std::vector<TexturedQuad>& quads) const {
+  // Consecutive quads of one texture share one glBegin/glEnd (the shade is a vertex
+  // colour), so that a display list holds one draw per run of a texture rather than one
+  // per quad: state changes between draws cost llvmpipe far more than the vertices of a
+  // tessellated ground. The order of the quads is kept; pixels may differ by one grey
+  // level from drawing each quad on its own (the shade is now interpolated).
+  // The alpha test is switched on only around quads with a cut-out texture: opaque quads
+  // keep llvmpipe's faster path.
+  bool alpha_test = false;
+  int bound = -1;
   for (const TexturedQuad& q : quads) {
-    glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(q.texture)]);
+    if (q.texture != bound) {
+      if (bound >= 0) glEnd();
+      const bool alpha = texture_has_alpha_[static_cast<std::size_t>(q.texture)];
+      if (alpha != alpha_test) {
+        if (alpha) {
+          glEnable(GL_ALPHA_TEST);
+        } else {
+          glDisable(GL_ALPHA_TEST);
+        }
+        alpha_test = alpha;
+      }
+      glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(q.texture)]);
+      bound = q.texture;
+      glBegin(GL_QUADS);
+    }
     glColor3f(q.shade, q.shade, q.shade);
-    glBegin(GL_QUADS);
     const double uv[4][2] = {{0, 0}, {q.u_repeat, 0}, {q.u_repeat, q.v_repeat}, {0, q.v_repeat}};
     for (int k = 0; k < 4; ++k) {
       glTexCoord2d(uv[k][0], uv[k][1]);
       glVertex3d(q.corners[k].x(), q.corners[k].y(), q.corners[k].z());
     }
-    glEnd();
   }
+  if (bound >= 0) glEnd();
+  if (alpha_test) glDisable(GL_ALPHA_TEST);
 }
 
 // The static quads go into one display list, rebuilt only when the scene changed, so a

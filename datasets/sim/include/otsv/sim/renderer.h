@@ -40,7 +40,10 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Uploads an 8-bit BGR (or grey) texture with a full mipmap chain; returns its id.
+  // Uploads an 8-bit BGR (or grey) texture with a full mipmap chain; returns its id. A
+  // BGRA texture (CV_8UC4, the billboards of textures.h) is drawn with an alpha test:
+  // fragments whose alpha is below one half are discarded, so a crossed billboard shows
+  // the plant's outline and the scene behind it, with no sorting by depth.
   int AddTexture(const cv::Mat& image);
   void AddQuad(const TexturedQuad& quad);
   void ClearScene();
@@ -71,6 +74,7 @@ class Renderer {
   std::vector<TexturedQuad> quads_;
   std::vector<TexturedQuad> dynamic_quads_;
   std::vector<unsigned> textures_;
+  std::vector<bool> texture_has_alpha_;  // by texture id
   unsigned scene_list_ = 0;  // OpenGL display list of the quads
   bool scene_dirty_ = true;
   cv::Scalar background_{0, 0, 0};

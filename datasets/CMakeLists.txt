@@ -19,6 +19,7 @@ otsv_add_library(sim
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/sim/include"
   SOURCES
     sim/src/contact_sheet.cc
+    sim/src/ground.cc
     sim/src/pinhole_camera.cc
     sim/src/renderer.cc
     sim/src/robot.cc

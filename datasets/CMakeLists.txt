@@ -20,6 +20,7 @@ otsv_add_library(sim
   SOURCES
     sim/src/contact_sheet.cc
     sim/src/ground.cc
+    sim/src/omni_camera.cc
     sim/src/pinhole_camera.cc
     sim/src/renderer.cc
     sim/src/robot.cc

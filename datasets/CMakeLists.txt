@@ -25,6 +25,7 @@ otsv_add_library(sim
     sim/src/renderer.cc
     sim/src/robot.cc
     sim/src/scenario.cc
+    sim/src/scenario_outdoor.cc
     sim/src/sensor.cc
     sim/src/session.cc
     sim/src/sim_camera.cc

@@ -123,6 +123,10 @@ struct ScenarioEntry {
 constexpr ScenarioEntry kScenarios[] = {
     {"lab", MakeLab},
     {"hallway", MakeHallway},
+    {"parking", detail::MakeParking},
+    {"rough", detail::MakeRough},
+    {"ramp", detail::MakeRamp},
+    {"lighting", detail::MakeLighting},
 };
 
 }  // namespace

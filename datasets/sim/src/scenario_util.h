@@ -32,4 +32,10 @@ inline void AddBox(World* w, double x, double y, double sx, double sy, double sz
 
 // Scenario builders defined in their own files (registered in scenario.cc's kScenarios).
 
+// scenario_outdoor.cc: the outdoor scenarios (parking lot, rough terrain, ramp, lighting).
+Scenario MakeParking(std::uint32_t seed);
+Scenario MakeRough(std::uint32_t seed);
+Scenario MakeRamp(std::uint32_t seed);
+Scenario MakeLighting(std::uint32_t seed);
+
 }  // namespace otsv::sim::detail

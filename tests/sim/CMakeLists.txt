@@ -1,5 +1,8 @@
 otsv_add_test(sim_test
   SOURCES
+    ground_test.cc
+    omni_camera_test.cc
+    outdoor_scenario_test.cc
     renderer_test.cc
     robot_test.cc
     scenario_test.cc

@@ -101,8 +101,9 @@ struct GroundTessellation {
   double x0_m = 0, y0_m = 0, x1_m = 1, y1_m = 1;
   // Grid cells along x and y (the rectangle is divided into whole cells, each at most this
   // size). Curved ground is drawn cell by cell; a cell's four corners lie on the ground,
-  // and for terrain as smooth as RoughGround's they are within a few millimetres of a plane
-  // (GL_QUADS draws a non-planar quad as two triangles, so that is the drawing error).
+  // and GL_QUADS draws a non-planar cell as two triangles, which stray from the cell's
+  // best plane by a quarter of QuadNonPlanarity: for RoughGround's defaults and 0.5 m
+  // cells, at most about 4 mm.
   double cell_m = 0.5;
   std::string texture;  // World::textures name
   // Texture repeat (World's tile_m). Cells tile exactly when cell_m is a whole number of

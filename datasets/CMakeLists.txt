@@ -23,12 +23,15 @@ otsv_add_library(sim
     sim/src/door_db.cc
     sim/src/person.cc
     sim/src/person_sequence.cc
+    sim/src/ground.cc
+    sim/src/omni_camera.cc
     sim/src/pinhole_camera.cc
     sim/src/renderer.cc
     sim/src/robot.cc
     sim/src/scenario.cc
     sim/src/scenario_corridor_doors.cc
     sim/src/scenario_people.cc
+    sim/src/scenario_outdoor.cc
     sim/src/sensor.cc
     sim/src/session.cc
     sim/src/sim_camera.cc

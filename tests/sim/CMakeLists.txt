@@ -4,6 +4,9 @@ otsv_add_test(sim_test
     door_test.cc
     person_sequence_test.cc
     person_test.cc
+    ground_test.cc
+    omni_camera_test.cc
+    outdoor_scenario_test.cc
     renderer_test.cc
     robot_test.cc
     scenario_test.cc

@@ -126,6 +126,10 @@ constexpr ScenarioEntry kScenarios[] = {
     {"corridor_doors", detail::MakeCorridorDoors},
     {"occluders", detail::MakeOccluders},
     {"person_follow", detail::MakePersonFollow},
+    {"parking", detail::MakeParking},
+    {"rough", detail::MakeRough},
+    {"ramp", detail::MakeRamp},
+    {"lighting", detail::MakeLighting},
 };
 
 }  // namespace

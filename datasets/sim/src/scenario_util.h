@@ -38,4 +38,10 @@ Scenario MakeCorridorDoors(std::uint32_t seed);
 Scenario MakeOccluders(std::uint32_t seed);
 Scenario MakePersonFollow(std::uint32_t seed);
 
+// scenario_outdoor.cc: the outdoor scenarios (parking lot, rough terrain, ramp, lighting).
+Scenario MakeParking(std::uint32_t seed);
+Scenario MakeRough(std::uint32_t seed);
+Scenario MakeRamp(std::uint32_t seed);
+Scenario MakeLighting(std::uint32_t seed);
+
 }  // namespace otsv::sim::detail

@@ -258,14 +258,18 @@ class PairContext {
         if (m.size() < 2) continue;
         const double ratio = m[0].distance / std::max(1e-9f, m[1].distance);
         if (ratio < o_.sift_ratio) {  // Lowe's ratio test
-          sift_matches_.push_back({kp_m[static_cast<std::size_t>(m[0].queryIdx)].pt,
-                                   kp_c[static_cast<std::size_t>(m[0].trainIdx)].pt, ratio});
+          const cv::KeyPoint& km = kp_m[static_cast<std::size_t>(m[0].queryIdx)];
+          sift_matches_.push_back(
+              {km.pt, kp_c[static_cast<std::size_t>(m[0].trainIdx)].pt, ratio, km.response});
         }
       }
     }
-    // Best first; ties by position so the order does not depend on anything else.
+    // Best ratio first. Ties (exact matches, ratio 0) by the keypoint's strength, not by
+    // position: a position order would take the first max_features from one side of the
+    // image, and the funnel lane needs features on both sides (Sec. 3.1.1, Fig. 3.3).
     std::sort(sift_matches_.begin(), sift_matches_.end(), [](const SiftMatch& a, const SiftMatch& b) {
       if (a.ratio != b.ratio) return a.ratio < b.ratio;
+      if (a.response != b.response) return a.response > b.response;
       if (a.m.x != b.m.x) return a.m.x < b.m.x;
       return a.m.y < b.m.y;
     });
@@ -314,6 +318,7 @@ class PairContext {
   struct SiftMatch {
     cv::Point2f m, c;
     double ratio;
+    float response;  // of the milestone keypoint
   };
 
   const GriefTurnOptions& o_;

@@ -5,3 +5,6 @@ otsv_add_test(eval_output_test
 otsv_add_test(klt_bench_test
   SOURCES klt_bench_test.cc
   DEPS otsv::eval)
+otsv_add_test(pathfollow_grief_test
+  SOURCES pathfollow_grief_test.cc
+  DEPS otsv::eval otsv::image)

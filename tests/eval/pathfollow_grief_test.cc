@@ -176,7 +176,7 @@ TEST_F(GriefEvalTest, PathWithoutASetIsAnInputError) {
 }
 
 // The first 6 pairs of each real GRIEF set (both layouts). Reference: on all 156 pairs
-// shift_klt turns the right way on 0.906 of the pairs with |dx| >= 20 px, the histogram
+// shift_klt turns the right way on 0.928 of the pairs with |dx| >= 20 px, the histogram
 // baseline on 0.640 (measured with the defaults; see the commit that added the eval).
 TEST_F(GriefEvalTest, RealPairsGuidedKltBeatsHistogramVote) {
   OTSV_REQUIRE_DATA("pathfollow/grief_monthly_stromovka");

@@ -21,10 +21,12 @@
 // Methods (correspondence, then decision):
 //   klt:         our KLT (Sec. 3.2) from the milestone's patches with no prior, as Sec. 3.3
 //                establishes correspondence at a segment start; then the funnel lane.
-//   shift_klt:   a coarse-to-fine global image shift (ZNCC of gradient-magnitude images over
-//                a search range) as the KLT initial guess, then our KLT with the gain model,
-//                features whose displacement disagrees with the global shift dropped; then
-//                the funnel lane. The default method.
+//   shift_klt:   a coarse-to-fine global 2-D image shift (exhaustive ZNCC over a search
+//                range at ~128 px width, of the intensity and of the vertically smoothed
+//                |dI/dx| image, then +-2 px per finer level) as the KLT initial guess, then
+//                our KLT with the gain model of Sec. 3.2, features whose displacement
+//                disagrees with the global shift dropped; then the funnel lane. The default
+//                method. Its parameters were chosen on summer/winter places 0-29 only.
 //   sift_funnel: SIFT matches (Lowe ratio test) as correspondences, the best max_features
 //                of them; then the funnel lane.
 //   histogram:   the BearNav-style baseline: SIFT matches, the mode of their horizontal
@@ -132,9 +134,11 @@ struct GriefTurnOptions {
   // 35 px of dx: gradient magnitude 0.50, normalised gradient 0.37, intensity 0.63,
   // |dI/dx| 0.60, intensity and |dI/dx| together 0.83).
   ShiftChannel shift_channel = ShiftChannel::kIntensityAndAbsGradientX;
-  // Search range as a fraction of the image width (horizontal) and height (vertical).
+  // Search range as a fraction of the image width (horizontal) and height (vertical). The
+  // GRIEF pairs have vertical offsets up to 89 of 384 px (the robot's pitch); on the tuning
+  // set 0.25 instead of 0.15 got one more pair right (26 of 27).
   double max_shift_fraction_x = 0.35;
-  double max_shift_fraction_y = 0.15;
+  double max_shift_fraction_y = 0.25;
   // The exhaustive search runs at about this width, then refines level by level (+-2 px).
   int shift_coarse_width = 128;
   // Features whose KLT displacement is farther than this (working px) from the global shift

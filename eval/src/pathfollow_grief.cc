@@ -241,7 +241,9 @@ class PairContext {
     return out;
   }
 
-  // Returns the seconds SIFT took when computed now (0 when already done).
+  // Returns the seconds SIFT took when it was computed earlier for another method (so that
+  // each SIFT method is charged its full cost), 0 when computed now (the caller's clock
+  // already holds that time).
   double EnsureSift() {
     if (sift_ready_) return sift_seconds_;
     const auto t0 = Clock::now();
@@ -275,7 +277,7 @@ class PairContext {
     });
     sift_ready_ = true;
     sift_seconds_ = Seconds(t0, Clock::now());
-    return sift_seconds_;
+    return 0.0;
   }
 
   GriefPairOutcome RunSiftFunnel() const {

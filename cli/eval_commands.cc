@@ -2,6 +2,7 @@
 // and CSV files into --out.
 //   otsv eval pathfollow --sim SCENARIO --trials N --seed S --out DIR   (Table 3.1, closed loop)
 //   otsv eval pathfollow --runs DIR --out OUT                          (the same on logged runs)
+//   otsv eval pathfollow --grief DIR --out OUT      (turn direction on GRIEF place pairs, Sec. 3.1)
 
 #include <iostream>
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "commands.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/pathfollow_grief.h"
 
 namespace otsv::cli {
 namespace {
@@ -17,6 +19,9 @@ struct PathfollowArgs {
   eval::PathfollowSimOptions sim;
   std::string scenario;
   std::string runs_dir;
+  std::string grief_dir;
+  std::string grief_methods = "shift_klt,klt,sift_funnel,histogram";
+  int grief_max_pairs = 0;
   std::string out_dir;
   std::string variants = "combination,vision_only";
   bool quiet = false;
@@ -41,8 +46,26 @@ std::vector<pathfollow::Variant> ParseVariants(const std::string& text) {
 }
 
 int RunPathfollow(const PathfollowArgs& args) {
-  if (args.scenario.empty() == args.runs_dir.empty()) {
-    throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO and --runs DIR");
+  const int modes = !args.scenario.empty() + !args.runs_dir.empty() + !args.grief_dir.empty();
+  if (modes != 1) {
+    throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO, --runs DIR and --grief DIR");
+  }
+  if (!args.grief_dir.empty()) {
+    eval::GriefTurnOptions o;
+    o.grief_path = args.grief_dir;
+    o.jobs = args.sim.jobs;
+    o.max_pairs_per_set = args.grief_max_pairs;
+    try {
+      o.methods = eval::ParseGriefMethods(args.grief_methods);
+    } catch (const std::exception& e) {
+      throw UsageError(std::string("--grief-methods: ") + e.what());
+    }
+    o.progress = args.quiet ? nullptr : &std::cerr;
+    std::string error;
+    if (!o.Check(&error)) throw UsageError(error);
+    const eval::GriefTurnResult r = eval::RunGriefTurnEval(o, args.out_dir);
+    std::cout << r.BriefReport() << "wrote " << args.out_dir << "/grief_sets.csv and summary.json\n";
+    return 0;
   }
   eval::PathfollowResult result;
   if (!args.scenario.empty()) {
@@ -68,6 +91,8 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
 
   CLI::App* pf = eval->add_subcommand("pathfollow", "Funnel-lane teach and replay: Table 3.1 (Ch. 3)");
   pf->footer(
+      "--grief: the funnel-lane turn decision on GRIEF place pairs (summer/winter and monthly), beside a "
+      "SIFT histogram-voting baseline; writes grief_pairs.csv, grief_sets.csv, summary.json. "
       "--sim: teach once by the scenario's teleop script, replay --trials times per variant from small "
       "random start errors, write every run (logged-run format) and evaluate them. --runs: evaluate "
       "DIR/teach/ against the replay runs in DIR's other sub-folders. Writes table_3_1.csv, trials.csv, "
@@ -75,6 +100,13 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   auto args = std::make_shared<PathfollowArgs>();
   pf->add_option("--sim", args->scenario, "Scenario to teach and replay in (otsv sim list)");
   pf->add_option("--runs", args->runs_dir, "Folder of logged runs: teach/ and replays")->type_name("DIR");
+  pf->add_option("--grief", args->grief_dir,
+                 "GRIEF place pairs: a data root (e.g. ../shared/data) or one GRIEF folder")
+      ->type_name("DIR");
+  pf->add_option("--grief-methods", args->grief_methods, "Comma-separated correspondence methods")
+      ->capture_default_str();
+  pf->add_option("--grief-max-pairs", args->grief_max_pairs, "Only the first N pairs of each set (0: all)")
+      ->capture_default_str();
   pf->add_option("--out", args->out_dir, "Output folder")->required()->type_name("DIR");
   pf->add_option("--trials", args->sim.trials, "Replays per variant")->capture_default_str();
   pf->add_option("--seed", args->sim.seed, "Seed of the world, the noise and the start errors")->capture_default_str();

@@ -160,7 +160,11 @@ TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
   EXPECT_EQ(sim.exit_code, 2);
   EXPECT_NE(sim.err.find("needs a subcommand: list, render, sheet"), std::string::npos) << sim.err;
 
-  for (const std::string group : {"eval", "run"}) {
+  const RunResult eval = Run("eval");
+  EXPECT_EQ(eval.exit_code, 2);
+  EXPECT_NE(eval.err.find("needs a subcommand: pathfollow"), std::string::npos) << eval.err;
+
+  for (const std::string group : {"run"}) {
     SCOPED_TRACE(group);
     const RunResult r = Run(group);
     EXPECT_EQ(r.exit_code, 2);
@@ -314,6 +318,21 @@ TEST_F(CliTest, BenchKltSyntheticWritesSummary) {
   EXPECT_EQ(report.exit_code, 0) << report.err;
   EXPECT_NE(ReadAll(dir_ / "r" / "index.html").find("survival_ours_gain_0_6"),
             std::string::npos);
+}
+
+TEST_F(CliTest, EvalPathfollowBadUsageAndMissingTeachRun) {
+  const RunResult none = Run("eval pathfollow --out " + Quote((dir_ / "o").string()));
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("exactly one of --sim SCENARIO, --runs DIR and --grief DIR"), std::string::npos) << none.err;
+  const RunResult moon = Run("eval pathfollow --sim moon --out " + Quote((dir_ / "o").string()));
+  EXPECT_EQ(moon.exit_code, 2);
+  EXPECT_NE(moon.err.find("unknown scenario 'moon'"), std::string::npos) << moon.err;
+  fs::create_directories(dir_ / "runs");
+  const RunResult runs = Run("eval pathfollow --runs " + Quote((dir_ / "runs").string()) + " --out " +
+                             Quote((dir_ / "o").string()));
+  EXPECT_EQ(runs.exit_code, 1);
+  EXPECT_NE(runs.err.find("no teach run"), std::string::npos) << runs.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "summary.json"));
 }
 
 }  // namespace

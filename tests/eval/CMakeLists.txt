@@ -8,3 +8,6 @@ otsv_add_test(klt_bench_test
 otsv_add_test(pathfollow_grief_test
   SOURCES pathfollow_grief_test.cc
   DEPS otsv::eval otsv::image)
+otsv_add_test(pathfollow_runs_test
+  SOURCES pathfollow_runs_test.cc
+  DEPS otsv::eval otsv::io GeographicLib::GeographicLib)

@@ -18,9 +18,9 @@ double WrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 // Progress along a segment: path length plus kTurnRadius times the absolute heading
 // change, so that a teach run that turned on the spot (no distance) still advances; in
 // metres. Replays measure it the same way from their odometry.
-constexpr double kTurnRadiusM = 0.3;
+constexpr double kTurnRadiusM = 0.5;
 // How far (in progress) the teach clock may run ahead of the robot.
-constexpr double kProgressSlackM = 0.15;
+constexpr double kProgressSlackM = 0.05;
 
 double StepProgress(double distance_m, double heading_change_rad) {
   return std::abs(distance_m) + kTurnRadiusM * std::abs(heading_change_rad);
@@ -61,7 +61,9 @@ bool ReplayOptions::Check(std::string* error) const {
   if (!(turn_gain_per_s > 0) || !(bang_bang_turn_radps > 0) || !(bang_bang_dead_band_rad >= 0)) {
     return fail("turn gains must be > 0");
   }
-  if (!(max_speed_mps > 0) || !(max_turn_radps > 0)) return fail("speed limits must be > 0");
+  if (!(max_speed_mps > 0) || !(max_turn_radps > 0) || !(lag_stop_rad > 0)) {
+    return fail("speed limits and lag_stop_rad must be > 0");
+  }
   if (transition_window < 3) return fail("transition window must be >= 3 frames");
   if (!(min_progress > 0 && min_progress < 1 && max_progress > 1)) {
     return fail("progress bounds must satisfy 0 < min < 1 < max");
@@ -224,7 +226,10 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
     int recent = 0;
     for (const auto& c : counts_) recent = std::max(recent, c.second);
     const int n = static_cast<int>(tracked_.size());
-    if (n < options_.min_features || n < (1.0 - options_.loss_fraction) * recent) {
+    // A sudden loss of a large share counts only where there were enough features to lose;
+    // with a handful left the combination goes on by odometry (vision-only cannot).
+    const bool sudden = recent >= 2 * options_.min_features && n < (1.0 - options_.loss_fraction) * recent;
+    if (sudden || (vision_only && n < options_.min_features)) {
       stopped_ = true;
       d.reason = fmt::format("feature loss: {} of {} features left within {} s", n, recent, options_.loss_window_s);
     }
@@ -321,7 +326,10 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
     omega = -options_.turn_gain_per_s * d.heading_right_rad;
   }
   d.omega_radps = std::clamp(omega, -options_.max_turn_radps, options_.max_turn_radps);
-  d.v_mps = v;
+  // While the robot's heading lags the taught one (it started a turn late), it slows down,
+  // down to turning on the spot at lag_stop_rad, as the operator did in the teach run:
+  // driving on at the taught speed would carry it off the turn.
+  d.v_mps = vision_only ? v : v * std::clamp(1.0 - std::abs(d.odometry_heading_right_rad) / options_.lag_stop_rad, 0.0, 1.0);
 
   // Segment transition (Eq. 3.2 and the 5-frame majority test).
   d.delta = Delta(segment_distance_m_, heading_now, mse);
@@ -337,7 +345,11 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
   const double done_fraction = seg->duration_s > 0 ? teach_clock_s_ / seg->duration_s : 1.0;
   const bool settled = window_full && done_fraction >= 1.0 && deltas_.back().delta <= deltas_.front().delta + 1e-3;
   const double max_fraction = options_.max_progress;
-  const bool transition = (((past_peak && done_fraction >= options_.min_progress) || settled) &&
+  // The last milestone is the end of the path: stopping early there is not made good by a
+  // later segment, so its delta peak only counts from 90 % of the taught time on.
+  const bool last = segment_ + 1 >= static_cast<int>(db_->segments.size());
+  const double min_progress = last ? std::max(options_.min_progress, 0.9) : options_.min_progress;
+  const bool transition = (((past_peak && done_fraction >= min_progress) || settled) &&
                            frames_since_transition_ >= options_.transition_window) ||
                           done_fraction >= max_fraction;
   if (transition) {

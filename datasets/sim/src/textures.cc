@@ -951,6 +951,108 @@ Billboard Bush(int n, Rng& rng) {
   return b;
 }
 
+// Face: a frontal face for OpenCV's Viola-Jones cascade (Sec. 4.3), drawn as a luminance
+// field on skin. The cascade keys on the dark band of brows and eye sockets above lighter
+// cheeks, the lit nose bridge between the eyes, and the dark mouth line, so those carry
+// the contrast. Layout in units of the texture (u right, v down, 0..1): brows at v 0.27,
+// eyes at 0.37 (u 0.30 and 0.70), nostrils at 0.65, mouth at 0.78. The face outline is an
+// ellipse symmetric about v = 0.5, so the top and bottom rows, and the left and right
+// columns, shade alike and the texture wraps without a seam.
+cv::Mat Face(int n, Rng& rng) {
+  const std::array<cv::Vec3f, 5> skins = {Bgr(150, 172, 214), Bgr(118, 146, 196), Bgr(96, 128, 172),
+                                          Bgr(74, 100, 146), Bgr(58, 74, 110)};
+  const cv::Vec3f skin = skins[static_cast<std::size_t>(rng.Int(static_cast<int>(skins.size())))] *
+                         static_cast<float>(rng.Uniform(0.95, 1.05));
+  const std::array<cv::Vec3f, 4> irises = {Bgr(40, 50, 70), Bgr(110, 90, 60), Bgr(60, 110, 80),
+                                           Bgr(30, 35, 40)};
+  const cv::Vec3f iris = irises[static_cast<std::size_t>(rng.Int(static_cast<int>(irises.size())))];
+  const cv::Vec3f lips = Bgr(0.78 * skin[0], 0.74 * skin[1], 0.95 * skin[2]);
+  // Small per-seed variation of the proportions (a few per cent of the face).
+  const float eye_v = 0.37f + static_cast<float>(rng.Uniform(-0.015, 0.015));
+  const float eye_du = 0.20f + static_cast<float>(rng.Uniform(-0.012, 0.012));
+  const float mouth_v = 0.78f + static_cast<float>(rng.Uniform(-0.015, 0.015));
+  const float mouth_w = 0.12f + static_cast<float>(rng.Uniform(-0.015, 0.015));
+  const cv::Mat mottle = Fbm(n, 4, 4, 0.55, rng);
+  const cv::Mat fine = Grain(n, rng.Fork(), 0.7);
+  // exp(-(d / r)^2) blobs.
+  auto blob = [](float du, float dv, float ru, float rv) {
+    return std::exp(-(du * du) / (ru * ru) - (dv * dv) / (rv * rv));
+  };
+  cv::Mat out(n, n, CV_32FC3);
+  for (int y = 0; y < n; ++y) {
+    cv::Vec3f* row = out.ptr<cv::Vec3f>(y);
+    const float v = (y + 0.5f) / n;
+    for (int x = 0; x < n; ++x) {
+      const float u = (x + 0.5f) / n;
+      const float cu = u - 0.5f;
+      const float au = std::abs(cu);
+      // Round shading of the head: darker towards the sides and outside the face outline.
+      float l = 1.0f - 0.28f * std::pow(2.0f * au, 3.0f);
+      const float outline = (cu / 0.46f) * (cu / 0.46f) + ((v - 0.5f) / 0.60f) * ((v - 0.5f) / 0.60f);
+      l *= 1.0f - 0.22f * Smoothstep(0.85f, 1.05f, outline);
+      // Forehead and cheeks catch the light.
+      l *= 1.0f + 0.06f * blob(cu, v - 0.12f, 0.25f, 0.08f);
+      l *= 1.0f + 0.07f * (blob(au - eye_du, v - 0.56f, 0.09f, 0.06f));
+      // Eye sockets, and the brows above them.
+      const float eu = au - eye_du;
+      l *= 1.0f - 0.30f * blob(eu, v - eye_v, 0.12f, 0.06f);
+      const float brow_v = eye_v - 0.095f + 0.03f * (eu / 0.11f) * (eu / 0.11f);
+      l *= 1.0f - 0.62f * blob(eu, v - brow_v, 0.10f, 0.016f);
+      // Nose: a lit bridge and tip, shaded sides, dark nostrils, a shadow below.
+      l *= 1.0f + 0.12f * blob(cu, v - 0.50f, 0.035f, 0.14f);
+      l *= 1.0f + 0.08f * blob(cu, v - 0.61f, 0.04f, 0.03f);
+      l *= 1.0f - 0.16f * blob(au - 0.065f, v - 0.56f, 0.02f, 0.07f);
+      l *= 1.0f - 0.55f * blob(au - 0.045f, v - 0.655f, 0.022f, 0.012f);
+      l *= 1.0f - 0.18f * blob(cu, v - 0.685f, 0.07f, 0.015f);
+      // Mouth: the dark line between the lips and a shadow under the lower lip.
+      l *= 1.0f - 0.65f * blob(cu, v - mouth_v, mouth_w * 0.75f, 0.011f);
+      l *= 1.0f - 0.15f * blob(cu, v - mouth_v - 0.055f, 0.08f, 0.018f);
+      l *= 1.0f + 0.04f * mottle.at<float>(y, x);
+      cv::Vec3f c = skin;
+      // Lips tint.
+      const float lip = blob(cu, v - mouth_v, mouth_w, 0.03f);
+      c = c * (1.0f - 0.8f * lip) + lips * (0.8f * lip);
+      // Eyes: almond-shaped whites with the iris and pupil in the middle, a dark upper lid.
+      const float edv = v - eye_v;
+      const float almond = (eu / 0.058f) * (eu / 0.058f) + (edv / 0.022f) * (edv / 0.022f);
+      if (almond < 1.3f) {
+        const float white = 1.0f - Smoothstep(0.8f, 1.3f, almond);
+        const float r = std::sqrt(eu * eu + edv * edv);
+        const float in_iris = 1.0f - Smoothstep(0.018f, 0.024f, r);
+        const float in_pupil = 1.0f - Smoothstep(0.007f, 0.010f, r);
+        cv::Vec3f e = Bgr(205, 210, 215) * (1.0f - in_iris) + iris * in_iris;
+        e = e * (1.0f - 0.7f * in_pupil);
+        c = c * (1.0f - white) + e * white;
+      }
+      l *= 1.0f - 0.5f * blob(eu, edv + 0.02f, 0.06f, 0.006f);
+      const float s = 2.0f * fine.at<float>(y, x);
+      row[x] = c * l + cv::Vec3f(s, s, s);
+    }
+  }
+  return out;
+}
+
+// Hair: strands along x (streaks of fine noise, finer across than along), a darker
+// undercoat showing between them; colour by seed.
+cv::Mat Hair(int n, Rng& rng) {
+  const std::array<cv::Vec3f, 5> colours = {Bgr(24, 24, 28), Bgr(30, 42, 62), Bgr(46, 72, 112),
+                                            Bgr(96, 150, 190), Bgr(150, 150, 155)};
+  const cv::Vec3f base = colours[static_cast<std::size_t>(rng.Int(static_cast<int>(colours.size())))];
+  const cv::Mat strands = Fbm(n, 4, 5, 0.8, rng, 8);
+  const cv::Mat clumps = Fbm(n, 3, 3, 0.5, rng);
+  const cv::Mat fine = Grain(n, rng.Fork(), 0.5);
+  cv::Mat out(n, n, CV_32FC3);
+  for (int y = 0; y < n; ++y) {
+    cv::Vec3f* row = out.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < n; ++x) {
+      const float m = std::clamp(0.85f + 0.28f * strands.at<float>(y, x) + 0.10f * clumps.at<float>(y, x),
+                                 0.35f, 1.6f);
+      const float s = 3.0f * fine.at<float>(y, x);
+      row[x] = base * m + cv::Vec3f(s, s, s);
+    }
+  }
+  return out;
+}
 // Keeps the luminance pattern, with the mean colour tint_bgr.
 void Recolour(cv::Mat& bgr, const cv::Scalar& tint) {
   cv::Mat luma(bgr.size(), CV_32F);

@@ -60,8 +60,11 @@ struct ReplayOptions {
   double turn_gain_per_s = 1.5;
   // Looking ahead along the taught odometry profile for the desired heading.
   double lookahead_s = 0.4;
+  // The combination slows in proportion to its heading lag behind the taught heading, and
+  // turns on the spot at this lag (replay.cc).
+  double lag_stop_rad = 0.35;
   // Bang-bang turning of [23]: this turn rate whenever |mean heading| exceeds the dead band.
-  double bang_bang_turn_radps = 0.12;
+  double bang_bang_turn_radps = 0.35;
   double bang_bang_dead_band_rad = 0.003;
   // Limits of the commands (the P3-AT's, Ch. 3).
   double max_speed_mps = 0.75;
@@ -73,8 +76,10 @@ struct ReplayOptions {
   double min_progress = 0.5;
   double max_progress = 2.0;
   // Sec. 3.4.2: stop when more than loss_fraction of the features present within the last
-  // loss_window_s is lost, or fewer than min_features remain; resume when correspondence
-  // with the segment's first teach image gives back resume_fraction of those at its start.
+  // loss_window_s is lost (of at least 2 min_features), or, vision only, fewer than
+  // min_features remain; resume when correspondence with the segment's first teach image
+  // gives back resume_fraction of those at its start. With fewer than min_features the
+  // combination follows the taught odometry alone.
   double loss_fraction = 0.5;
   double loss_window_s = 0.5;
   int min_features = 4;

@@ -24,6 +24,7 @@ struct PathfollowArgs {
   int grief_max_pairs = 0;
   std::string out_dir;
   std::string variants = "combination,vision_only";
+  std::string klt_gain_model = "dissertation";
   bool quiet = false;
 };
 
@@ -72,6 +73,15 @@ int RunPathfollow(const PathfollowArgs& args) {
     eval::PathfollowSimOptions o = args.sim;
     o.scenario = args.scenario;
     o.variants = ParseVariants(args.variants);
+    if (args.klt_gain_model == "dissertation") {
+      o.teach.tracker.gain_model = o.replay.tracker.gain_model = klt::GainModel::kDissertation;
+    } else if (args.klt_gain_model == "none") {
+      o.teach.tracker.gain_model = o.replay.tracker.gain_model = klt::GainModel::kNone;
+    } else if (args.klt_gain_model == "mean_std") {
+      o.teach.tracker.gain_model = o.replay.tracker.gain_model = klt::GainModel::kMeanStd;
+    } else {
+      throw UsageError("--klt-gain-model: '" + args.klt_gain_model + "' unknown (dissertation, none, mean_std)");
+    }
     o.progress = args.quiet ? nullptr : &std::cerr;
     std::string error;
     if (!o.Check(&error)) throw UsageError(error);
@@ -112,6 +122,19 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--seed", args->sim.seed, "Seed of the world, the noise and the start errors")->capture_default_str();
   pf->add_option("--variants", args->variants, "Comma-separated: combination, vision_only")->capture_default_str();
   pf->add_option("--camera", args->sim.camera, "Simulated camera model (pinhole, wide, ...)")->capture_default_str();
+  pf->add_option("--replay-camera", args->sim.replay_camera, "The replays' camera model, when not --camera")
+      ->capture_default_str();
+  pf->add_option("--start-offset-lateral", args->sim.start_offset_lateral_m,
+                 "Fixed start offset to the left of the taught start, m (Fig. 3.17)")
+      ->capture_default_str();
+  pf->add_option("--start-offset-along", args->sim.start_offset_along_m, "Fixed start offset ahead, m (behind: < 0)")
+      ->capture_default_str();
+  pf->add_option("--start-offset-heading", args->sim.start_offset_heading_deg,
+                 "Fixed start heading offset, degrees counter-clockwise")
+      ->capture_default_str();
+  pf->add_option("--klt-gain-model", args->klt_gain_model,
+                 "KLT lighting model of teach and replay: dissertation (Sec. 3.2), none (the original KLT), mean_std")
+      ->capture_default_str();
   pf->add_option("--jobs", args->sim.jobs, "Trials in parallel (results do not depend on it)")->capture_default_str();
   pf->add_option("--start-lateral-sigma", args->sim.start_lateral_sigma_m, "Start error across the path, m")
       ->capture_default_str();
@@ -122,6 +145,11 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--beta", args->sim.replay.beta, "Eq. (3.1): weight of vision against odometry")->capture_default_str();
   pf->add_option("--gamma", args->sim.replay.gamma_rad_per_px, "Sec. 3.1.2: radians per pixel")->capture_default_str();
   pf->add_option("--segment-s", args->sim.teach.segment_s, "Teach segment length, seconds")->capture_default_str();
+  pf->add_option("--turn-gain", args->sim.replay.turn_gain_per_s, "Turn rate per radian of desired heading, 1/s")
+      ->capture_default_str();
+  pf->add_option("--min-progress", args->sim.replay.min_progress,
+                 "Share of a segment's taught time before its milestone may be declared")
+      ->capture_default_str();
   pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(pf, [args] { return RunPathfollow(*args); });
 }

@@ -121,6 +121,12 @@ bool PathfollowSimOptions::Check(std::string* error) const {
   spec.width_px = width_px;
   spec.height_px = height_px;
   if (!spec.Check(error)) return false;
+  spec.model = replay_camera.empty() ? camera : replay_camera;
+  if (!spec.Check(error)) return false;
+  if (!std::isfinite(start_offset_lateral_m) || !std::isfinite(start_offset_along_m) ||
+      !std::isfinite(start_offset_heading_deg)) {
+    return fail("start offsets must be finite");
+  }
   return teach.Check(error) && replay.Check(error);
 }
 
@@ -132,7 +138,14 @@ io::TeachDatabase TeachFromLoggedRun(const fs::path& run_dir, const pathfollow::
   }
   const io::CameraInfo& cam = run.info.cameras[camera_index];
   if (run.frames.size() < 2) throw InputError(run_dir / io::kFramesCsvName, "a teach run needs at least 2 frames");
-  pathfollow::TeachBuilder builder(options, cam.width_px, cam.height_px, run.info.rate_hz);
+  pathfollow::TeachOptions teach = options;
+  if (cam.model == io::CameraModel::kOmni && teach.feature_mask.empty()) {
+    // Sec. 3.4.3: "discard the bottom half of the omnidirectional donut image", the half
+    // that views the scene behind the robot (otsv/sim/omni_camera.h: rows below cy).
+    teach.feature_mask = cv::Mat(cam.height_px, cam.width_px, CV_8UC1, cv::Scalar(0));
+    teach.feature_mask.rowRange(0, std::clamp(static_cast<int>(cam.cy_px), 0, cam.height_px)).setTo(255);
+  }
+  pathfollow::TeachBuilder builder(teach, cam.width_px, cam.height_px, run.info.rate_hz, cam.cx_px, cam.cy_px);
   for (std::size_t k = 0; k < run.frames.size(); ++k) {
     const cv::Mat gray = io::LoadFrameImage(run, k, camera_index);
     try {
@@ -269,8 +282,9 @@ struct TrialOutcome {
 Pose2 PerturbedStart(const sim::Scenario& s, const PathfollowSimOptions& o, int trial) {
   std::mt19937 rng(o.seed * 7919u + static_cast<std::uint32_t>(trial) * 104729u + 17u);
   std::normal_distribution<double> n(0.0, 1.0);
-  const double along = o.start_along_sigma_m * n(rng), lateral = o.start_lateral_sigma_m * n(rng);
-  const double heading = o.start_heading_sigma_deg * std::numbers::pi / 180.0 * n(rng);
+  const double along = o.start_offset_along_m + o.start_along_sigma_m * n(rng);
+  const double lateral = o.start_offset_lateral_m + o.start_lateral_sigma_m * n(rng);
+  const double heading = (o.start_offset_heading_deg + o.start_heading_sigma_deg * n(rng)) * std::numbers::pi / 180.0;
   const double c = std::cos(s.start.theta_rad), sn = std::sin(s.start.theta_rad);
   return {s.start.x_m + c * along - sn * lateral, s.start.y_m + sn * along + c * lateral, s.start.theta_rad + heading};
 }
@@ -280,7 +294,7 @@ TrialOutcome RunTrial(const PathfollowSimOptions& o, const io::TeachDatabase& db
   sim::Scenario scenario = sim::MakeScenario(o.scenario, o.seed);
   sim::SessionOptions so;
   so.seed = o.seed + 1000u * static_cast<std::uint32_t>(task.trial + 1);
-  so.camera = o.camera;
+  so.camera = o.replay_camera.empty() ? o.camera : o.replay_camera;
   so.width_px = o.width_px;
   so.height_px = o.height_px;
   so.replay = true;
@@ -427,6 +441,11 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
                            {"trials", o.trials},
                            {"seed", o.seed},
                            {"camera", o.camera},
+                           {"replay_camera", o.replay_camera.empty() ? o.camera : o.replay_camera},
+                           {"start_offset_lateral_m", o.start_offset_lateral_m},
+                           {"start_offset_along_m", o.start_offset_along_m},
+                           {"start_offset_heading_deg", o.start_offset_heading_deg},
+                           {"klt_gain_model", std::string(klt::ToString(o.replay.tracker.gain_model))},
                            {"width_px", o.width_px},
                            {"height_px", o.height_px},
                            {"start_lateral_sigma_m", o.start_lateral_sigma_m},

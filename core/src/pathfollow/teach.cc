@@ -45,6 +45,11 @@ TeachBuilder::TeachBuilder(const TeachOptions& options, int width_px, int height
   db_.rate_hz = rate_hz;
   db_.cx_px = cx_px >= 0 ? cx_px : 0.5 * (width_px - 1);
   db_.cy_px = cy_px >= 0 ? cy_px : 0.5 * (height_px - 1);
+  if (!options.feature_mask.empty() &&
+      (options.feature_mask.type() != CV_8UC1 || options.feature_mask.cols != width_px ||
+       options.feature_mask.rows != height_px)) {
+    throw std::invalid_argument("teach options: the feature mask must be 8-bit grey of the image size");
+  }
 }
 
 TeachBuilder::~TeachBuilder() = default;
@@ -58,7 +63,7 @@ void TeachBuilder::StartSegment(const cv::Mat& gray, std::int64_t frame, double 
   s.start_t_s = t_s;
   s.start_odometry = s.prev_odometry = odometry;
   s.segment.profile.push_back({0.0, 0.0, 0.0});
-  for (const klt::SelectedFeature& f : klt::SelectFeatures(gray, options_.selector)) {
+  for (const klt::SelectedFeature& f : klt::SelectFeatures(gray, options_.selector, {}, options_.feature_mask)) {
     s.first_pts.push_back(f.pt);
   }
   s.current_pts = s.first_pts;

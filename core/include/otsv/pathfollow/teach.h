@@ -34,6 +34,9 @@ struct TeachOptions {
   // The first image must offer at least this many features, else teaching fails: a path
   // cannot be followed from a view with nothing to track.
   int min_first_features = 10;
+  // Where features may be selected (CV_8UC1 of the image size, 0: not there); empty: the
+  // whole image. For the omnidirectional camera, the front half of the donut (Sec. 3.4.3).
+  cv::Mat feature_mask;
 
   bool Check(std::string* error) const;
 };

@@ -41,7 +41,16 @@ struct PathfollowSimOptions {
   double start_lateral_sigma_m = 0.05;
   double start_along_sigma_m = 0.05;
   double start_heading_sigma_deg = 1.0;
+  // Fixed start offsets on top (Fig. 3.17: 0 to 2 m to the side with 0 to 4.5 degrees of
+  // heading; 0 to 2 m ahead, negative behind). Lateral is to the left of the start heading,
+  // the heading counter-clockwise.
+  double start_offset_lateral_m = 0.0;
+  double start_offset_along_m = 0.0;
+  double start_offset_heading_deg = 0.0;
   std::string camera = "pinhole";  // a SimCameraModels() name
+  // The replays' camera when it differs from the teach run's (Sec. 3.4.3, two cameras); it
+  // must give images of the same size. Empty: `camera`.
+  std::string replay_camera;
   int width_px = 320;
   int height_px = 240;
   pathfollow::TeachOptions teach;

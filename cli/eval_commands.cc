@@ -147,6 +147,9 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--segment-s", args->sim.teach.segment_s, "Teach segment length, seconds")->capture_default_str();
   pf->add_option("--turn-gain", args->sim.replay.turn_gain_per_s, "Turn rate per radian of desired heading, 1/s")
       ->capture_default_str();
+  pf->add_option("--odometry-sigma", args->sim.replay.odometry_sigma_fraction,
+                 "sigma_o of Eq. (3.2) as a fraction of the segment's taught length")
+      ->capture_default_str();
   pf->add_option("--min-progress", args->sim.replay.min_progress,
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();

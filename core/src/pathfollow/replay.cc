@@ -15,15 +15,17 @@ namespace {
 
 double WrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
-// Progress along a segment: path length plus kTurnRadius times the absolute heading
-// change, so that a teach run that turned on the spot (no distance) still advances; in
-// metres. Replays measure it the same way from their odometry.
+// Progress along a segment, step by step the larger of the distance driven and kTurnRadius
+// times the heading change, so that a teach run that turned on the spot (no distance)
+// still advances, while the small heading corrections of straight driving add nothing
+// (summed, they made replays fall behind on long paths); in metres. Replays measure it the
+// same way from their odometry.
 constexpr double kTurnRadiusM = 0.5;
 // How far (in progress) the teach clock may run ahead of the robot.
 constexpr double kProgressSlackM = 0.05;
 
 double StepProgress(double distance_m, double heading_change_rad) {
-  return std::abs(distance_m) + kTurnRadiusM * std::abs(heading_change_rad);
+  return std::max(std::abs(distance_m), kTurnRadiusM * std::abs(heading_change_rad));
 }
 
 // Progress at each teach sample of a segment.
@@ -65,6 +67,7 @@ bool ReplayOptions::Check(std::string* error) const {
     return fail("speed limits and lag_stop_rad must be > 0");
   }
   if (transition_window < 3) return fail("transition window must be >= 3 frames");
+  if (!(odometry_sigma_fraction > 0 && odometry_sigma_fraction <= 10)) return fail("odometry sigma fraction must be in (0, 10]");
   if (!(min_progress > 0 && min_progress < 1 && max_progress > 1)) {
     return fail("progress bounds must satisfy 0 < min < 1 < max");
   }
@@ -143,7 +146,7 @@ double Replayer::Delta(double progress, double heading_rad, double feature_mse) 
   double delta = std::exp(-eps_f * eps_f / (2.0 * sigma_f_ * sigma_f_));
   if (options_.variant == Variant::kVisionOnly) return delta;
   const std::vector<double> p = ProfileProgress(s);
-  const double sigma_o = std::max(0.05, p.back());
+  const double sigma_o = std::max(0.02, options_.odometry_sigma_fraction * p.back());
   const double eps_o = progress - p.back();
   const double sigma_h = std::max(2.0 * std::numbers::pi / 180.0, s.max_heading_variation_rad);
   const double eps_h = WrapAngle(heading_rad - s.heading_change_rad);
@@ -326,10 +329,12 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
     omega = -options_.turn_gain_per_s * d.heading_right_rad;
   }
   d.omega_radps = std::clamp(omega, -options_.max_turn_radps, options_.max_turn_radps);
-  // While the robot's heading lags the taught one (it started a turn late), it slows down,
-  // down to turning on the spot at lag_stop_rad, as the operator did in the teach run:
+  // While the robot's heading lags the taught one by more than 0.3 lag_stop_rad (it started a
+  // turn late), it slows down, to turning on the spot at lag_stop_rad, as the operator did:
   // driving on at the taught speed would carry it off the turn.
-  d.v_mps = vision_only ? v : v * std::clamp(1.0 - std::abs(d.odometry_heading_right_rad) / options_.lag_stop_rad, 0.0, 1.0);
+  const double lag = std::abs(d.odometry_heading_right_rad);
+  const double free = 0.3 * options_.lag_stop_rad;  // small lags: full speed
+  d.v_mps = vision_only ? v : v * std::clamp((options_.lag_stop_rad - lag) / (options_.lag_stop_rad - free), 0.0, 1.0);
 
   // Segment transition (Eq. 3.2 and the 5-frame majority test).
   d.delta = Delta(segment_distance_m_, heading_now, mse);

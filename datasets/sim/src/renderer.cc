@@ -6,6 +6,7 @@
 #include <GL/glext.h>
 #include <opencv2/imgproc.hpp>
 
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +15,16 @@ namespace otsv::sim {
 struct Renderer::Context {
   OSMesaContext ctx = nullptr;
 };
+
+namespace {
+// OSMesa contexts are created, filled with textures and destroyed under one lock: renderers
+// in different threads (parallel eval trials) crashed inside libOSMesa when one thread tore
+// its context down while another rendered. Rendering itself runs in parallel.
+std::mutex& ContextLifetimeMutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
 
 std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n, double f) {
   // OpenGL eye coordinates (x right, y up, z backward) are the camera's with y and z
@@ -34,6 +45,7 @@ std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n,
 Renderer::Renderer(int width_px, int height_px)
     : width_(width_px), height_(height_px), context_(std::make_unique<Context>()) {
   if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
+  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
   context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 0, 0, nullptr);
   if (context_->ctx == nullptr) throw std::runtime_error("OSMesa: cannot create a context");
   buffer_.resize(static_cast<std::size_t>(width_) * height_ * 4);
@@ -53,6 +65,7 @@ Renderer::Renderer(int width_px, int height_px)
 }
 
 Renderer::~Renderer() {
+  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
   if (context_ != nullptr && context_->ctx != nullptr) {
     OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
     if (scene_list_ != 0) glDeleteLists(scene_list_, 1);
@@ -73,6 +86,7 @@ int Renderer::AddTexture(const cv::Mat& image) {
   } else {
     bgr = image.isContinuous() ? image : image.clone();
   }
+  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   GLuint id = 0;
   glGenTextures(1, &id);

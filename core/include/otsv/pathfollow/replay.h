@@ -60,8 +60,8 @@ struct ReplayOptions {
   double turn_gain_per_s = 1.5;
   // Looking ahead along the taught odometry profile for the desired heading.
   double lookahead_s = 0.4;
-  // The combination slows in proportion to its heading lag behind the taught heading, and
-  // turns on the spot at this lag (replay.cc).
+  // The combination slows when its heading lags the taught heading by more than 0.3 times
+  // this, and turns on the spot at this lag (replay.cc).
   double lag_stop_rad = 0.35;
   // Bang-bang turning of [23]: this turn rate whenever |mean heading| exceeds the dead band.
   double bang_bang_turn_radps = 0.35;
@@ -73,7 +73,12 @@ struct ReplayOptions {
   bool roll_compensation = true;  // ignored (off) for kVisionOnly
   // Segment transitions (Eq. 3.2).
   int transition_window = 5;
-  double min_progress = 0.5;
+  // sigma_o of Eq. (3.2) as a fraction of the segment's taught length (the text: 1). With
+  // the whole length the odometry term is flat near the milestone and the 5-frame test
+  // fires early, on noise. This and min_progress were chosen on `lab` and `parking`, seed 1
+  // (README); `rough` was not looked at before the final run.
+  double odometry_sigma_fraction = 0.33;
+  double min_progress = 0.8;
   double max_progress = 2.0;
   // Sec. 3.4.2: stop when more than loss_fraction of the features present within the last
   // loss_window_s is lost (of at least 2 min_features), or, vision only, fewer than

@@ -89,7 +89,10 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
       ->type_name("DIR");
   render->add_option("--frames", o.max_frames, "Stop after N frames (0: end of the script)")
       ->capture_default_str();
-  render->add_option("--camera", o.camera, "pinhole or wide (110 degrees)")->capture_default_str();
+  render->add_option("--camera", o.camera, "pinhole, wide (110 degrees) or omni (360-degree donut)")->capture_default_str();
+  render->add_option("--textures", o.textures_dir,
+                     "Folder of photo textures NAME.png|jpg replacing the procedural texture NAME")
+      ->type_name("DIR");
   render->add_flag("--stereo", o.stereo, "A stereo pair, 5.5 cm apart (cameras left and right)");
   render->add_option("--stereo-lag", o.stereo_lag_frames,
                      "Right camera exposed this many frames early (0..1)")

@@ -3,6 +3,11 @@
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+
+#include "otsv/image/image_io.h"
 #include "otsv/sim/pinhole_camera.h"
 #include "otsv/sim/renderer.h"
 #include "otsv/sim/robot.h"
@@ -65,6 +70,29 @@ TEST(WorldTest, RenderedBoxEdgeIsWhereTheCameraModelPutsIt) {
   }
   EXPECT_GT(first, edge.x() - 1e-9);
   EXPECT_LE(first - 1, edge.x());
+}
+
+// --textures DIR: a texture with a photo of its name there is drawn from the photo (here a
+// plain green one, so the box face shows green), the others stay procedural.
+TEST(WorldTest, PhotoTexturesReplaceProceduralOnesByName) {
+  const std::filesystem::path dir = testing::MakeTempDir("photo_textures");
+  cv::Mat green(64, 64, CV_8UC3, cv::Scalar(40, 200, 60));
+  image::WriteImage(dir / "wall.png", green);
+  World w = ParseWorld(kWorld, "w.json");
+  w.photo_textures_dir = dir;
+  const cv::Mat wall = WorldTexture(w, "wall", w.textures.at("wall"));
+  EXPECT_EQ(wall.size(), cv::Size(128, 128));
+  EXPECT_EQ(wall.at<cv::Vec3b>(10, 10), cv::Vec3b(40, 200, 60));
+  const cv::Mat floor = WorldTexture(w, "floor", w.textures.at("floor"));
+  EXPECT_EQ(cv::norm(floor, MakeTexture(TextureKind::kAsphalt, 256, 1), cv::NORM_INF), 0.0);
+  const PinholeCamera cam = PinholeCamera::FromHorizontalFov(320, 240, 60.0);
+  Renderer r(320, 240);
+  AddWorldToRenderer(w, &r);
+  const cv::Mat img = r.Render(WorldFromCamera(Pose2{0, 0, 0}, DefaultCameraMount()), cam);
+  const cv::Vec3b centre = img.at<cv::Vec3b>(120, 160);  // the box's front face
+  EXPECT_GT(centre[1], centre[0] + 60) << centre;
+  EXPECT_GT(centre[1], centre[2] + 60) << centre;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(WorldTest, BadWorldFilesNameTheKey) {

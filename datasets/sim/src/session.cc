@@ -69,6 +69,12 @@ SimSession::SimSession(Scenario scenario, const SessionOptions& options)
       robot_(options.start.value_or(scenario_.start), options.robot, options.seed) {
   std::string error;
   if (!options.Check(&error)) throw InputError("sim session: " + error);
+  if (!options.textures_dir.empty()) {
+    if (!std::filesystem::is_directory(options.textures_dir)) {
+      throw InputError(options.textures_dir, "--textures: not a folder");
+    }
+    scenario_.world.photo_textures_dir = options.textures_dir;
+  }
   SimCameraSpec spec;
   spec.model = options.camera;
   spec.width_px = options.width_px;

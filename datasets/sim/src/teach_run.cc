@@ -31,6 +31,7 @@ TeachRunResult RenderTeachRun(const TeachRunOptions& o, const std::filesystem::p
   session_options.width_px = o.width_px;
   session_options.height_px = o.height_px;
   session_options.stereo = o.stereo;
+  session_options.textures_dir = o.textures_dir;
   session_options.stereo_lag_frames = o.stereo_lag_frames;
   SimSession session(MakeScenario(o.scenario, o.seed), session_options);
   const Scenario& scenario = session.scenario();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "otsv/base/error.h"
+#include "otsv/image/image_io.h"
 #include "otsv/sim/renderer.h"
 
 namespace otsv::sim {
@@ -212,6 +214,30 @@ World ReadWorldFile(const std::filesystem::path& path) {
   return ParseWorld(text.str(), path);
 }
 
+cv::Mat WorldTexture(const World& world, const std::string& name, const TextureSpec& spec) {
+  if (!world.photo_textures_dir.empty()) {
+    for (const char* ext : {".png", ".jpg", ".jpeg"}) {
+      const std::filesystem::path path = world.photo_textures_dir / (name + ext);
+      if (!std::filesystem::is_regular_file(path)) continue;
+      cv::Mat photo = image::ReadImage(path, image::ColorMode::kBgr);
+      cv::resize(photo, photo, cv::Size(spec.size_px, spec.size_px), 0, 0, cv::INTER_AREA);
+      if (spec.tint_bgr[0] >= 0 && spec.tint_bgr[1] >= 0 && spec.tint_bgr[2] >= 0) {
+        // Keep the photo's pattern, with the spec's mean colour (as MakeTexture's tint).
+        cv::Mat f;
+        photo.convertTo(f, CV_32FC3);
+        const cv::Scalar mean = cv::mean(f);
+        std::vector<cv::Mat> ch;
+        cv::split(f, ch);
+        for (int c = 0; c < 3; ++c) ch[c] *= spec.tint_bgr[c] / std::max(1.0, mean[c]);
+        cv::merge(ch, f);
+        f.convertTo(photo, CV_8UC3);
+      }
+      return photo;
+    }
+  }
+  return MakeTexture(spec.kind, spec.size_px, spec.seed, spec.tint_bgr);
+}
+
 TexturedQuad ToTexturedQuad(const WorldQuad& q, const TextureIds& ids) {
   const auto it = ids.find(q.texture);
   if (it == ids.end()) throw InputError("world: quad with unknown texture '" + q.texture + "'");
@@ -227,7 +253,7 @@ TexturedQuad ToTexturedQuad(const WorldQuad& q, const TextureIds& ids) {
 TextureIds AddWorldToRenderer(const World& world, Renderer* renderer) {
   TextureIds ids;
   for (const auto& [name, spec] : world.textures) {
-    ids[name] = renderer->AddTexture(MakeTexture(spec.kind, spec.size_px, spec.seed, spec.tint_bgr));
+    ids[name] = renderer->AddTexture(WorldTexture(world, name, spec));
   }
   for (const WorldQuad& q : world.quads) renderer->AddQuad(ToTexturedQuad(q, ids));
   renderer->set_background(world.background_bgr);

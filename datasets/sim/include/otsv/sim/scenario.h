@@ -2,9 +2,9 @@
 
 // Named, seeded simulator scenarios: a world, where the robot starts, how its cameras are
 // mounted, and the teleoperation script that drives a teach run. `otsv sim list` prints
-// them. Built so far: `lab` (a 15 m indoor path with rich texture) and `hallway` (an
-// untextured corridor with a corner); the others of issue 3 (parking, rough, ramp,
-// lighting, occluders, corridor_doors, person_follow, door_db) are still to come.
+// them (the README has a table). The builders live in scenario*.cc and are registered in
+// scenario.cc. The door database (`otsv sim doors-db`, otsv/sim/door_db.h) is a generator of
+// single images rather than a scenario.
 
 #include <cstdint>
 #include <optional>

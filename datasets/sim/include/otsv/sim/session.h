@@ -16,6 +16,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <random>
@@ -44,6 +45,8 @@ struct SessionOptions {
   double stereo_baseline_m = 0.055;
   double stereo_lag_frames = 0.0;
   RobotOptions robot;
+  // Photo textures for the scenario's world (World::photo_textures_dir); empty: none.
+  std::filesystem::path textures_dir;
   // A replay: the scenario's replay_sensor (its light for replays) instead of its sensor.
   bool replay = false;
   // Where the robot starts; none: the scenario's start.

@@ -21,6 +21,8 @@ struct TeachRunOptions {
   // A stereo pair (cameras "left" and "right", see SessionOptions), exposed this many
   // frames apart (0..1).
   bool stereo = false;
+  // Photo textures (SessionOptions::textures_dir); empty: procedural only.
+  std::string textures_dir;
   double stereo_lag_frames = 0.0;
   // Stop after this many frames; 0: when the teleoperation script ends.
   int max_frames = 0;

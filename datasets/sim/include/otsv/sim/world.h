@@ -85,6 +85,10 @@ struct World {
   // Where the world's (x east, y north, z up) frame sits on the globe, for simulated GNSS;
   // none indoors.
   std::optional<io::GeodeticOrigin> geodetic_origin;
+  // Photo textures: where set, a texture named N is read from N.png, N.jpg or N.jpeg in this
+  // folder when one exists (e.g. crops of real photos), resized to its size_px square and
+  // tinted like a procedural one; the others stay procedural. `--textures DIR`.
+  std::filesystem::path photo_textures_dir;
 };
 
 // Appends the six faces of a box (centre and size in metres, turned by yaw_rad about z),
@@ -105,6 +109,10 @@ using TextureIds = std::map<std::string, int>;
 // Uploads the world's textures (generated procedurally) and static quads into a renderer;
 // returns the texture ids, for the actors' quads (ToTexturedQuad).
 TextureIds AddWorldToRenderer(const World& world, Renderer* renderer);
+
+// The image of texture `name`: the photo of photo_textures_dir where there is one, else the
+// procedural texture of `spec`. Throws InputError naming a photo that cannot be read.
+cv::Mat WorldTexture(const World& world, const std::string& name, const TextureSpec& spec);
 
 // A world quad as the renderer takes it. Throws InputError for a texture not in `ids`.
 TexturedQuad ToTexturedQuad(const WorldQuad& quad, const TextureIds& ids);

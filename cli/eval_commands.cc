@@ -65,7 +65,7 @@ int RunPathfollow(const PathfollowArgs& args) {
     std::string error;
     if (!o.Check(&error)) throw UsageError(error);
     const eval::GriefTurnResult r = eval::RunGriefTurnEval(o, args.out_dir);
-    std::cout << r.BriefReport() << "wrote " << args.out_dir << "/grief_sets.csv and summary.json\n";
+    std::cout << r.BriefReport() << "\nwrote " << args.out_dir << "/grief_sets.csv and summary.json\n";
     return 0;
   }
   eval::PathfollowResult result;

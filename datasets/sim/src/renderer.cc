@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <mutex>
+#include <shared_mutex>
 #include <stdexcept>
 #include <string>
 
@@ -17,11 +18,12 @@ struct Renderer::Context {
 };
 
 namespace {
-// OSMesa contexts are created, filled with textures and destroyed under one lock: renderers
-// in different threads (parallel eval trials) crashed inside libOSMesa when one thread tore
-// its context down while another rendered. Rendering itself runs in parallel.
-std::mutex& ContextLifetimeMutex() {
-  static std::mutex m;
+// OSMesa contexts are created, filled with textures and destroyed under an exclusive lock,
+// and render under a shared one: renderers in different threads (parallel eval trials)
+// crashed inside libOSMesa when one thread tore its context down while another rendered
+// (llvmpipe keeps state shared by all contexts). Renders still run in parallel.
+std::shared_mutex& ContextLifetimeMutex() {
+  static std::shared_mutex m;
   return m;
 }
 }  // namespace
@@ -45,7 +47,7 @@ std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n,
 Renderer::Renderer(int width_px, int height_px)
     : width_(width_px), height_(height_px), context_(std::make_unique<Context>()) {
   if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
-  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
+  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
   context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 0, 0, nullptr);
   if (context_->ctx == nullptr) throw std::runtime_error("OSMesa: cannot create a context");
   buffer_.resize(static_cast<std::size_t>(width_) * height_ * 4);
@@ -65,7 +67,7 @@ Renderer::Renderer(int width_px, int height_px)
 }
 
 Renderer::~Renderer() {
-  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
+  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
   if (context_ != nullptr && context_->ctx != nullptr) {
     OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
     if (scene_list_ != 0) glDeleteLists(scene_list_, 1);
@@ -86,7 +88,7 @@ int Renderer::AddTexture(const cv::Mat& image) {
   } else {
     bgr = image.isContinuous() ? image : image.clone();
   }
-  std::lock_guard<std::mutex> lock(ContextLifetimeMutex());
+  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   GLuint id = 0;
   glGenTextures(1, &id);
@@ -172,6 +174,7 @@ void Renderer::CompileScene() {
 cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const PinholeCamera& camera,
                          double near_m, double far_m) {
   CV_Assert(camera.width_px == width_ && camera.height_px == height_);
+  std::shared_lock<std::shared_mutex> lock(ContextLifetimeMutex());
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   if (scene_dirty_) CompileScene();
 

@@ -108,10 +108,11 @@ void Replayer::StartSegment(int segment, const Pose2& odometry, double carried_m
   segment_frames_ = 0;
   teach_clock_s_ = 0.0;
   const io::TeachSegment& seg = db_->segments[static_cast<std::size_t>(segment)];
+  segment_progress_ = ProfileProgress(seg);
   if (options_.variant == Variant::kVisionOnly) {
     teach_clock_s_ = std::min(carried_s, seg.duration_s);
   } else if (carried_m > 0 && seg.profile.size() > 1) {
-    const std::vector<double> p = ProfileProgress(seg);
+    const std::vector<double>& p = segment_progress_;
     const auto it = std::lower_bound(p.begin(), p.end(), carried_m);
     teach_clock_s_ = static_cast<double>(it - p.begin()) * seg.duration_s / static_cast<double>(seg.profile.size() - 1);
   }
@@ -145,7 +146,7 @@ double Replayer::Delta(double progress, double heading_rad, double feature_mse) 
   const double eps_f = feature_mse;
   double delta = std::exp(-eps_f * eps_f / (2.0 * sigma_f_ * sigma_f_));
   if (options_.variant == Variant::kVisionOnly) return delta;
-  const std::vector<double> p = ProfileProgress(s);
+  const std::vector<double>& p = segment_progress_;
   const double sigma_o = std::max(0.02, options_.odometry_sigma_fraction * p.back());
   const double eps_o = progress - p.back();
   const double sigma_h = std::max(2.0 * std::numbers::pi / 180.0, s.max_heading_variation_rad);
@@ -283,7 +284,7 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
   // Speed and heading reference come from the teach profile at the clock, so the replay
   // drives as the teach run did, slowing in turns (Sec. 3.4.3). [23] (vision only) has no
   // odometry: its clock is plain time.
-  const std::vector<double> progress = ProfileProgress(*seg);
+  const std::vector<double>& progress = segment_progress_;
   const double teach_dt = seg->profile.size() > 1 ? seg->duration_s / static_cast<double>(seg->profile.size() - 1) : 0.0;
   const double dt = (segment_frames_ > 1 || segment_ > 0) ? std::max(0.0, t_s - prev_t_s_) : 0.0;
   prev_t_s_ = t_s;

@@ -267,7 +267,7 @@ PersonFollowScenario MakePersonFollowScenario(const PersonFollowOptions& o, std:
 
   // The robot starts behind the person, looking along the first lane.
   s.start = {3.0 - o.start_behind_m, 2.0, 0.0};
-  // A placeholder for `otsv sim render`: drive the person's path at the person's speed,
+  // The teach script for `otsv sim render`: drive the person's path at the person's speed,
   // long enough for the duration. (The follower of issue 6 drives itself from the images.)
   double walked_s = 0;
   const double v = std::min(o.speed_mps, 0.75);

@@ -160,6 +160,7 @@ class Replayer {
   Pose2 prev_odometry_;
   double segment_distance_m_ = 0.0;  // progress by odometry (replay.cc: distance + turns)
   double teach_clock_s_ = 0.0;
+  std::vector<double> segment_progress_;  // ProfileProgress of the current segment
   double prev_t_s_ = 0.0;
   int segment_frames_ = 0;
   int frames_since_transition_ = 0;

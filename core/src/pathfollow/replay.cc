@@ -355,13 +355,24 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
   // later segment, so its delta peak only counts from 90 % of the taught time on.
   const bool last = segment_ + 1 >= static_cast<int>(db_->segments.size());
   const double min_progress = last ? std::max(options_.min_progress, 0.9) : options_.min_progress;
+  // The end of the path is also where the taught odometry of the last segment ends: the
+  // robot stops there at the latest (by odometry progress), rather than drive on until
+  // delta has turned.
+  const bool end_by_odometry = last && !vision_only && segment_distance_m_ >= progress.back();
   const bool transition = (((past_peak && done_fraction >= min_progress) || settled) &&
                            frames_since_transition_ >= options_.transition_window) ||
-                          done_fraction >= max_fraction;
+                          done_fraction >= max_fraction || end_by_odometry;
   if (transition) {
-    const std::string why = done_fraction >= max_fraction && !past_peak
-                                ? fmt::format("segment {} forced at {:.0f}% of its taught length", segment_, 100 * done_fraction)
-                                : fmt::format("segment {} milestone reached (delta past its peak)", segment_);
+    std::string why;
+    if (past_peak && done_fraction >= min_progress) {
+      why = fmt::format("segment {} milestone reached (delta past its peak)", segment_);
+    } else if (settled) {
+      why = fmt::format("segment {} milestone reached (delta settled at the segment's end)", segment_);
+    } else if (end_by_odometry) {
+      why = fmt::format("segment {}: the taught odometry of the last segment is driven", segment_);
+    } else {
+      why = fmt::format("segment {} forced at {:.0f}% of its taught time", segment_, 100 * done_fraction);
+    }
     if (segment_ + 1 >= static_cast<int>(db_->segments.size())) {
       finished_ = true;
       d.state = ReplayState::kFinished;

@@ -21,7 +21,8 @@
 // peak, and only once half the segment's taught time is replayed (by a teach clock that
 // waits for the robot, see replay.cc; plain time for kVisionOnly); or when the clock has
 // reached the segment's end and delta has stopped rising. A transition is forced at
-// max_progress times the taught time. The
+// max_progress times the taught time; the last segment also ends where its taught odometry
+// has been driven. The
 // previous/next-segment checks become: never transition back, and at most one transition per
 // five frames.
 //

@@ -24,6 +24,7 @@
 #include "otsv/io/teach_db.h"
 #include "otsv/sim/scenario.h"
 #include "otsv/sim/session.h"
+#include "otsv/sim/teach_run.h"
 
 namespace otsv::eval {
 namespace fs = std::filesystem;
@@ -354,29 +355,15 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
 
   // Teach once, by the scenario's teleoperation script.
   const fs::path teach_dir = out_dir / "teach";
-  int teach_frames = 0;
-  {
-    sim::SessionOptions so;
-    so.seed = o.seed;
-    so.camera = o.camera;
-    so.width_px = o.width_px;
-    so.height_px = o.height_px;
-    sim::SimSession session(sim::MakeScenario(o.scenario, o.seed), so);
-    io::LoggedRunWriterOptions wo;
-    wo.overwrite = true;
-    wo.image_extension = o.image_extension;
-    io::LoggedRunWriter writer = io::LoggedRunWriter::Create(teach_dir, session.RunInfo(), wo);
-    sim::TeleopDriver driver(session.scenario().teleop);
-    const int limit = static_cast<int>(600.0 * session.scenario().rate_hz);
-    for (int k = 0; k < limit; ++k) {
-      writer.AppendFrame(session.Record(), session.frame().images);
-      ++teach_frames;
-      const Eigen::Vector2d cmd = driver.Command(session.frame().truth, so.robot);
-      if (driver.done()) break;
-      session.Step(cmd.x(), cmd.y());
-    }
-    writer.Close();
-  }
+  sim::TeachRunOptions teach_run;
+  teach_run.scenario = o.scenario;
+  teach_run.seed = o.seed;
+  teach_run.camera = o.camera;
+  teach_run.width_px = o.width_px;
+  teach_run.height_px = o.height_px;
+  teach_run.overwrite = true;
+  teach_run.image_extension = o.image_extension;
+  const int teach_frames = sim::RenderTeachRun(teach_run, teach_dir).frames;
   const auto teach_t0 = std::chrono::steady_clock::now();
   const io::TeachDatabase built = TeachFromLoggedRun(teach_dir, o.teach);
   const double teach_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - teach_t0).count();

@@ -252,7 +252,11 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
 
   // Roll compensation (Sec. 3.3), then the funnel lane (Sec. 3.1.2).
   const cv::Point2f center(static_cast<float>(db_->cx_px), static_cast<float>(db_->cy_px));
-  std::vector<cv::Point2f> milestones, currents;
+  // Per-step buffers are members, so the step reuses their storage frame after frame.
+  std::vector<cv::Point2f>& milestones = milestones_;
+  std::vector<cv::Point2f>& currents = currents_;
+  milestones.clear();
+  currents.clear();
   for (const Tracked& f : tracked_) {
     milestones.push_back(f.milestone);
     currents.push_back(f.current);
@@ -264,7 +268,8 @@ ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odom
       for (cv::Point2f& m : milestones) m = RotateAbout(m, center, roll.angle_rad);
     }
   }
-  std::vector<FeaturePair> pairs;
+  std::vector<FeaturePair>& pairs = pairs_;
+  pairs.clear();
   double mse = 0;
   for (std::size_t i = 0; i < milestones.size(); ++i) {
     pairs.push_back({currents[i].x - center.x, milestones[i].x - center.x});

@@ -38,6 +38,7 @@ TeachRunResult RenderTeachRun(const TeachRunOptions& o, const std::filesystem::p
 
   io::LoggedRunWriterOptions writer_options;
   writer_options.overwrite = o.overwrite;
+  writer_options.image_extension = o.image_extension;
   io::LoggedRunWriter writer = io::LoggedRunWriter::Create(out_dir, session.RunInfo(), writer_options);
   TeleopDriver driver(scenario.teleop);
 

@@ -42,6 +42,7 @@
 #include "otsv/image/pyramid.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/klt/tracker.h"
+#include "otsv/pathfollow/funnel_lane.h"
 #include "otsv/pathfollow/roll.h"
 
 namespace otsv::pathfollow {
@@ -153,6 +154,8 @@ class Replayer {
   int start_features_ = 0;
   std::vector<Tracked> tracked_;
   std::vector<cv::Point2f> pts_;
+  std::vector<cv::Point2f> milestones_, currents_;
+  std::vector<FeaturePair> pairs_;
   std::vector<klt::TrackResult> results_;
   // Segment state. The taught heading at the segment's start in the replay's odometry
   // frame (see StartSegment in replay.cc).

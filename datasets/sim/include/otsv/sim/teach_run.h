@@ -28,6 +28,8 @@ struct TeachRunOptions {
   int max_frames = 0;
   // Replace an existing run in the output folder.
   bool overwrite = false;
+  // The frames' image format, as io::LoggedRunWriterOptions::image_extension.
+  std::string image_extension = ".png";
   std::ostream* progress = nullptr;  // "[i/N]" lines; null for none
 
   bool Check(std::string* error) const;

@@ -108,7 +108,7 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
       "DIR/teach/ against the replay runs in DIR's other sub-folders. Writes table_3_1.csv, trials.csv, "
       "error_vs_distance.csv, paths.csv and summary.json into --out.");
   auto args = std::make_shared<PathfollowArgs>();
-  pf->add_option("--sim", args->scenario, "Scenario to teach and replay in (otsv sim list)");
+  pf->add_option("--sim", args->scenario, "Scenario to teach and replay in (otsv sim list), or a scenario file NAME.json");
   pf->add_option("--runs", args->runs_dir, "Folder of logged runs: teach/ and replays")->type_name("DIR");
   pf->add_option("--grief", args->grief_dir,
                  "GRIEF place pairs: a data root (e.g. ../shared/data) or one GRIEF folder")

@@ -80,7 +80,7 @@ void AddSimCommands(CLI::App* app, CommandTable* table) {
       "and summary.json into --out.");
   auto args = std::make_shared<SimRenderArgs>();
   sim::TeachRunOptions& o = args->options;
-  render->add_option("--scenario", o.scenario, "Scenario name (otsv sim list)")
+  render->add_option("--scenario", o.scenario, "Scenario name (otsv sim list), or a scenario file NAME.json")
       ->capture_default_str();
   render->add_option("--seed", o.seed, "Seed of textures, placements and odometry noise")
       ->capture_default_str();

@@ -39,6 +39,7 @@ otsv_add_library(sim
     sim/src/textures.cc
     sim/src/wide_camera.cc
     sim/src/world.cc
+    sim/src/world_file.cc
   DEPS otsv::base otsv::io opencv_core Eigen3::Eigen
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs PkgConfig::OSMesa fmt::fmt
                nlohmann_json::nlohmann_json GeographicLib::GeographicLib)

@@ -113,9 +113,8 @@ bool PathfollowSimOptions::Check(std::string* error) const {
   }
   if (!(timeout_factor >= 1)) return fail("timeout factor must be >= 1");
   if (jobs < 1 || jobs > 256) return fail("--jobs must be 1..256");
-  const auto names = sim::ScenarioNames();
-  if (std::find(names.begin(), names.end(), scenario) == names.end()) {
-    return fail("unknown scenario '" + scenario + "' (otsv sim list)");
+  if (!sim::IsScenarioName(scenario)) {
+    return fail("unknown scenario '" + scenario + "' (otsv sim list, or a scenario file NAME.json)");
   }
   sim::SimCameraSpec spec;
   spec.model = camera;

@@ -14,5 +14,8 @@ otsv_add_test(sim_test
     teach_run_test.cc
     textures_test.cc
     wide_camera_test.cc
+    world_file_test.cc
     world_test.cc
   DEPS otsv::sim otsv::datasets otsv::io otsv::klt otsv::image opencv_imgproc opencv_objdetect)
+# The shipped world files (datasets/sim/worlds) are read from the source tree.
+target_compile_definitions(sim_test PRIVATE OTSV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

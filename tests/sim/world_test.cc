@@ -84,7 +84,8 @@ TEST(WorldTest, PhotoTexturesReplaceProceduralOnesByName) {
   EXPECT_EQ(wall.size(), cv::Size(128, 128));
   EXPECT_EQ(wall.at<cv::Vec3b>(10, 10), cv::Vec3b(40, 200, 60));
   const cv::Mat floor = WorldTexture(w, "floor", w.textures.at("floor"));
-  EXPECT_EQ(cv::norm(floor, MakeTexture(TextureKind::kAsphalt, 256, 1), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(floor, MakeTexture(TextureKind::kAsphalt, 256, w.textures.at("floor").seed),
+                    cv::NORM_INF), 0.0);
   const PinholeCamera cam = PinholeCamera::FromHorizontalFov(320, 240, 60.0);
   Renderer r(320, 240);
   AddWorldToRenderer(w, &r);

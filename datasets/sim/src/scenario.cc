@@ -140,13 +140,23 @@ std::vector<std::string> ScenarioNames() {
   return names;
 }
 
+namespace {
+bool IsScenarioFileName(const std::string& name) { return name.size() > 5 && name.ends_with(".json"); }
+}  // namespace
+
+bool IsScenarioName(const std::string& name) {
+  const auto names = ScenarioNames();
+  return IsScenarioFileName(name) || std::find(names.begin(), names.end(), name) != names.end();
+}
+
 Scenario MakeScenario(const std::string& name, std::uint32_t seed) {
+  if (IsScenarioFileName(name)) return ReadScenarioFile(name, seed);
   for (const ScenarioEntry& e : kScenarios) {
     if (name == e.name) return e.make(seed);
   }
   std::string known;
   for (const auto& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
-  throw InputError("unknown scenario '" + name + "' (built: " + known + ")");
+  throw InputError("unknown scenario '" + name + "' (built: " + known + "; or a scenario file NAME.json)");
 }
 
 TeleopDriver::TeleopDriver(std::vector<TeleopWaypoint> script, double reach_m)

@@ -117,11 +117,11 @@ class Builder {
   // at a random yaw, standing on the ground (sunk by `sink_m` so that no gap shows).
   void Billboard(double x, double y, double size_m, const std::string& texture, float shade,
                  double sink_m) {
-    const double yaw = Uniform(0, kPi), z0 = Height(x, y) - sink_m;
-    for (double a : {yaw, yaw + 0.5 * kPi}) {
-      const double dx = 0.5 * size_m * std::cos(a), dy = 0.5 * size_m * std::sin(a);
-      Upright(x - dx, y - dy, x + dx, y + dy, z0, z0 + size_m, texture, size_m, shade);
-    }
+    const double yaw = Uniform(0, kPi);
+    WorldQuad surface;
+    surface.texture = texture;
+    surface.shade = shade;
+    AddCrossedBillboards({x, y}, Height(x, y) - sink_m, size_m, yaw, surface, &w_->quads);
   }
   void Tree(double x, double y, double height_m, const std::string& texture, float shade = 1.0f) {
     Billboard(x, y, height_m, texture, shade, 0.02 * height_m);
@@ -132,21 +132,7 @@ class Builder {
 
   // A parked car (a mid-size saloon, 4.5 m x 1.8 m): body, cabin with windows, wheels.
   void Car(double x, double y, double yaw, const std::string& paint) {
-    const Eigen::Vector2d fwd(std::cos(yaw), std::sin(yaw));
-    WorldQuad body;
-    body.texture = paint;
-    body.tile_m = 2.0;
-    AddBoxFaces({x, y, 0.65}, {4.5, 1.8, 0.75}, yaw, body, &w_->quads);
-    WorldQuad cabin;
-    cabin.texture = "glass";
-    cabin.tile_m = 1.5;
-    AddBoxFaces({x - 0.25 * fwd.x(), y - 0.25 * fwd.y(), 1.27}, {2.4, 1.6, 0.5}, yaw, cabin, &w_->quads);
-    WorldQuad tyre;
-    tyre.texture = "tyre";
-    tyre.tile_m = 0.5;
-    for (double along : {-1.45, 1.4}) {
-      AddBoxFaces({x + along * fwd.x(), y + along * fwd.y(), 0.31}, {0.64, 1.86, 0.6}, yaw, tyre, &w_->quads);
-    }
+    AddParkedCar({x, y}, 0.0, yaw, paint, "glass", "tyre", &w_->quads);
   }
 
  private:

@@ -7,6 +7,7 @@
 // single images rather than a scenario.
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,9 +51,28 @@ struct Scenario {
 // The names of the built scenarios, in the order `otsv sim list` prints them.
 std::vector<std::string> ScenarioNames();
 
-// Builds a scenario; the seed varies its textures and small placement details. Throws
-// InputError naming the scenario when there is none of that name.
+// Whether MakeScenario takes `name`: a built scenario's name or a path ending in ".json"
+// (whether that file exists and parses is MakeScenario's to say).
+bool IsScenarioName(const std::string& name);
+
+// Builds a scenario; the seed varies its textures and small placement details. A name
+// ending in ".json" is a scenario file (ReadScenarioFile). Throws InputError naming the
+// scenario when there is none of that name.
 Scenario MakeScenario(const std::string& name, std::uint32_t seed);
+
+// A scenario file: a world file (otsv/sim/world.h) with a "scenario" section,
+//
+//   "scenario": {"start": [x_m, y_m, theta_deg], "teleop": [[x_m, y_m, speed_mps], ...],
+//                "name": "...", "description": "...", "hfov_deg": 60, "rate_hz": 30,
+//                "camera": {"x_m": 0, "y_m": 0, "height_m": 0.3, "roll_deg": 0,
+//                           "pitch_deg": 0, "yaw_deg": 0},
+//                "noise_sigma": 0, "auto_gain_time_constant_s": 0, "jpeg_quality": 0}
+//
+// (only start and teleop required; the name defaults to the file's stem). Errors as for
+// world files, naming the key.
+Scenario ParseScenarioFile(const std::string& json_text, const std::filesystem::path& source,
+                           std::uint32_t seed = 1);
+Scenario ReadScenarioFile(const std::filesystem::path& path, std::uint32_t seed = 1);
 
 // Follows a teleoperation script as an operator would: turn towards the next waypoint
 // (proportionally, at most the robot's turn rate), slow down in turns, and move on when

@@ -6,25 +6,57 @@
 //
 // World file (every key is checked; an unknown key, a missing one or a bad value is one
 // InputError naming the file and the key's JSON path, e.g. "world.json: planes[2].corners:
-// 4 corners expected"):
+// 4 corners expected"). Only "textures" is required; lengths in metres, angles in degrees:
 //
 //   {
-//     "background_bgr": [b, g, r],                 // optional, default sky grey
+//     "background_bgr": [b, g, r],                 // default sky grey
 //     "textures": {                                // name -> procedural texture
 //       "wall": {"kind": "brick", "size_px": 256, "seed": 3, "tint_bgr": [b, g, r]}
-//     },                                           // size_px, seed, tint_bgr optional
+//     },                                           // without "seed": from the run's seed
+//     "ground": {                                  // the surface the robot drives on
+//       "kind": "ramp", "origin": [x, y], "heading_deg": 0, "keys": [[s, h], ...],
+//       "round_m": 2,                              // or "kind": "rough", "seed": 1,
+//                                                  // "extent": [x0, y0, x1, y1],
+//                                                  // "margin_m", "max_slope_deg",
+//                                                  // "min_wavelength_m", "max_wavelength_m",
+//                                                  // "components" (otsv/sim/ground.h)
+//       "draw": {"extent": [x0, y0, x1, y1], "texture": "grass", "cell_m": 0.5,
+//                "tile_m": 0, "shade": 1}          // tessellated as the robot feels it
+//     },
 //     "planes": [                                  // quadrilaterals, corners in order
 //       {"corners": [[x, y, z], [x, y, z], [x, y, z], [x, y, z]],
-//        "texture": "wall", "tile_m": 1.0, "shade": 1.0}   // tile_m, shade optional
+//        "texture": "wall", "tile_m": 1.0, "shade": 1.0}
 //     ],
 //     "boxes": [                                   // axis-aligned in their own yaw
 //       {"center": [x, y, z], "size": [sx, sy, sz], "yaw_deg": 0, "texture": "wall",
-//        "tile_m": 1.0, "shade": 1.0}             // the six faces, yaw_deg etc. optional
-//     ]
+//        "tile_m": 1.0, "shade": 1.0}
+//     ],
+//     "walls": [                                   // walls with doors (otsv/sim/door.h)
+//       {"start": [x, y], "end": [x, y], "texture": "wall", "height_m": 2.6,
+//        "thickness_m": 0.15, "tile_m": 1, "shade": 1, "floor_texture": "...",
+//        "floor_tile_m": 1,
+//        "doors": [{"offset_m": 1.0, "width_m": 0.96, "height_m": 2.03,
+//                   "state": "closed|ajar|open", "open_angle_deg": 0, "recess_m": 0.05,
+//                   "gap_m": 0.02, "light_inside": true, "kick_plate_height_m": 0,
+//                   "knob": true, "hinges": 3, "hinge_left": false, ...}]}
+//     ],                                           // (every DoorSpec field by its name)
+//     "plants": [{"position": [x, y], "size_m": 6, "texture": "tree0", "yaw_deg": 0}],
+//     "cars": [{"position": [x, y], "yaw_deg": 0, "paint": "red", "glass": "glass",
+//               "tyre": "tyre"}],                  // parked saloons
+//     "people": [{"path": [[x, y], {"at": [x, y], "stop_s": 2, "turn_round": true}],
+//                 "shirt": "white|yellow|blue|textured|background", "speed_mps": 0.8,
+//                 "start_s": 0, "loop": false, "height_m": 1.75, "seed": 1}],
+//     "vans": [{"from": [x, y], "to": [x, y], "speed_mps": 5, "start_s": 0}],
+//     "geodetic_origin": {"lat_deg": 34.676, "lon_deg": -82.836, "alt_m": 220}
 //   }
 //
+// Door, person and van textures are added under their default names (door, door_frame,
+// ..., person<i>_shirt, ..., van_body, ...) unless the file defines them. A scenario file
+// (ReadScenarioFile in otsv/sim/scenario.h) is a world file with a "scenario" section
+// that says how the robot is driven in it.
+//
 // Degenerate geometry (repeated or collinear corners, non-planar quads, zero box sizes,
-// non-finite numbers) is refused, naming the key.
+// a wall of zero length, overlapping doors, non-finite numbers) is refused, naming the key.
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
@@ -96,10 +128,23 @@ struct World {
 void AddBoxFaces(const Eigen::Vector3d& center, const Eigen::Vector3d& size, double yaw_rad,
                  const WorldQuad& surface, std::vector<WorldQuad>* quads);
 
-// Parses a world from JSON text; `source` names it in errors (usually the file path).
-World ParseWorld(const std::string& json_text, const std::filesystem::path& source);
+// Appends a plant as two crossed cut-out billboards: squares of side size_m through `at_m`,
+// the first turned yaw_rad from the x axis, the second square to it, standing on base_z_m;
+// each with the texture, shade and (tile_m = size_m) of `surface`, top edge first.
+void AddCrossedBillboards(const Eigen::Vector2d& at_m, double base_z_m, double size_m, double yaw_rad,
+                          const WorldQuad& surface, std::vector<WorldQuad>* quads);
+
+// Appends a parked mid-size saloon (4.5 m x 1.8 m) standing on base_z_m, facing yaw_rad:
+// body, cabin with windows, wheels, with the named textures.
+void AddParkedCar(const Eigen::Vector2d& at_m, double base_z_m, double yaw_rad, const std::string& paint,
+                  const std::string& glass, const std::string& tyre, std::vector<WorldQuad>* quads);
+
+// Parses a world from JSON text; `source` names it in errors (usually the file path). The
+// seed varies what the file leaves to it (textures without a seed, people's faces).
+World ParseWorld(const std::string& json_text, const std::filesystem::path& source,
+                 std::uint32_t seed = 1);
 // Reads and parses a world file.
-World ReadWorldFile(const std::filesystem::path& path);
+World ReadWorldFile(const std::filesystem::path& path, std::uint32_t seed = 1);
 
 class Renderer;
 struct TexturedQuad;

@@ -3,6 +3,7 @@
 //   otsv eval pathfollow --sim SCENARIO --trials N --seed S --out DIR   (Table 3.1, closed loop)
 //   otsv eval pathfollow --runs DIR --out OUT                          (the same on logged runs)
 //   otsv eval pathfollow --grief DIR --out OUT      (turn direction on GRIEF place pairs, Sec. 3.1)
+//   otsv eval pathfollow --corridor DIR --out OUT   (segment transitions on the corridor driven twice)
 
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "commands.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/pathfollow_corridor.h"
 #include "otsv/eval/pathfollow_grief.h"
 
 namespace otsv::cli {
@@ -20,6 +22,8 @@ struct PathfollowArgs {
   std::string scenario;
   std::string runs_dir;
   std::string grief_dir;
+  std::string corridor_dir;
+  double corridor_rate_hz = 10.0;
   std::string grief_methods = "shift_klt,klt,sift_funnel,histogram";
   int grief_max_pairs = 0;
   std::string out_dir;
@@ -47,9 +51,24 @@ std::vector<pathfollow::Variant> ParseVariants(const std::string& text) {
 }
 
 int RunPathfollow(const PathfollowArgs& args) {
-  const int modes = !args.scenario.empty() + !args.runs_dir.empty() + !args.grief_dir.empty();
+  const int modes =
+      !args.scenario.empty() + !args.runs_dir.empty() + !args.grief_dir.empty() + !args.corridor_dir.empty();
   if (modes != 1) {
-    throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO, --runs DIR and --grief DIR");
+    throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO, --runs DIR, --grief DIR and --corridor DIR");
+  }
+  if (!args.corridor_dir.empty()) {
+    eval::CorridorTransitionOptions o;
+    o.corridor_path = args.corridor_dir;
+    o.teach = args.sim.teach;
+    o.replay = args.sim.replay;
+    o.rate_hz = args.corridor_rate_hz;
+    o.variants = ParseVariants(args.variants);
+    o.progress = args.quiet ? nullptr : &std::cerr;
+    std::string error;
+    if (!o.Check(&error)) throw UsageError(error);
+    const eval::CorridorTransitionResult r = eval::RunCorridorTransitionEval(o, args.out_dir);
+    std::cout << r.BriefReport() << "wrote " << args.out_dir << "/transitions.csv and summary.json\n";
+    return 0;
   }
   if (!args.grief_dir.empty()) {
     eval::GriefTurnOptions o;
@@ -103,6 +122,8 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->footer(
       "--grief: the funnel-lane turn decision on GRIEF place pairs (summer/winter and monthly), beside a "
       "SIFT histogram-voting baseline; writes grief_pairs.csv, grief_sets.csv, summary.json. "
+      "--corridor: teach on the corridor's first drive, replay open loop on its second, and report how "
+      "many frames each segment transition falls from the frame-aligned truth (transitions.csv). "
       "--sim: teach once by the scenario's teleop script, replay --trials times per variant from small "
       "random start errors, write every run (logged-run format) and evaluate them. --runs: evaluate "
       "DIR/teach/ against the replay runs in DIR's other sub-folders. Writes table_3_1.csv, trials.csv, "
@@ -113,6 +134,13 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--grief", args->grief_dir,
                  "GRIEF place pairs: a data root (e.g. ../shared/data) or one GRIEF folder")
       ->type_name("DIR");
+  pf->add_option("--corridor", args->corridor_dir,
+                 "The corridor driven twice (VPR-Bench): a data root or its vprbench_corridor folder; "
+                 "teach on ref/, replay open loop on query/, score the segment transitions")
+      ->type_name("DIR");
+  pf->add_option("--corridor-rate", args->corridor_rate_hz,
+                 "Frame rate assumed for both corridor drives (the data gives none), Hz")
+      ->capture_default_str();
   pf->add_option("--grief-methods", args->grief_methods, "Comma-separated correspondence methods")
       ->capture_default_str();
   pf->add_option("--grief-max-pairs", args->grief_max_pairs, "Only the first N pairs of each set (0: all)")

@@ -11,3 +11,6 @@ otsv_add_test(pathfollow_grief_test
 otsv_add_test(pathfollow_runs_test
   SOURCES pathfollow_runs_test.cc
   DEPS otsv::eval otsv::io GeographicLib::GeographicLib)
+otsv_add_test(pathfollow_corridor_test
+  SOURCES pathfollow_corridor_test.cc
+  DEPS otsv::eval otsv::sim opencv_imgproc)

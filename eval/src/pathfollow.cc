@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
-#include <fstream>
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -20,6 +22,7 @@
 
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
+#include "otsv/eval/csv_reader.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/sim/scenario.h"
@@ -80,21 +83,68 @@ double DistanceToPolyline(const Eigen::Vector2d& p, const Path& line) {
   return best;
 }
 
-// The last state a replay's decisions.csv recorded; empty when the run has none.
-std::string LastDecisionState(const fs::path& run_dir) {
-  std::ifstream in(run_dir / "decisions.csv");
-  if (!in) return "";
-  std::string line, last, header;
-  std::getline(in, header);
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
+// What a replay's decisions.csv says per frame: its state and where along the teach run
+// the replay believed it was (ReplayDecision::teach_frame). Empty when the run has none
+// (a run recorded elsewhere); teach_frame empty when the file predates that column.
+struct RunDecisions {
+  std::vector<std::string> state;
+  std::vector<double> teach_frame;
+};
+
+RunDecisions ReadRunDecisions(const fs::path& run_dir) {
+  RunDecisions out;
+  const fs::path path = run_dir / "decisions.csv";
+  if (!fs::exists(path)) return out;
+  const CsvData csv = ReadCsvFile(path);
+  auto column = [&](const char* name) -> int {
+    const auto it = std::find(csv.header.begin(), csv.header.end(), name);
+    return it == csv.header.end() ? -1 : static_cast<int>(it - csv.header.begin());
+  };
+  const int state = column("state"), teach_frame = column("teach_frame");
+  if (state < 0) throw InputError(path, "no 'state' column");
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto& row = csv.rows[r];
+    if (row.size() != csv.header.size()) {
+      throw InputError(path, r + 2, fmt::format("{} cells, the header has {}", row.size(), csv.header.size()));
+    }
+    out.state.push_back(row[static_cast<std::size_t>(state)]);
+    if (teach_frame >= 0) {
+      double v = 0;
+      const std::string& cell = row[static_cast<std::size_t>(teach_frame)];
+      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+      if (ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(v)) {
+        throw InputError(path, r + 2, "teach_frame: '" + cell + "' is not a number");
+      }
+      out.teach_frame.push_back(v);
+    }
   }
-  // The state is the third column.
-  std::stringstream cells(last);
-  std::string cell;
-  for (int k = 0; k < 3 && std::getline(cells, cell, ','); ++k) {
+  return out;
+}
+
+// Arc length along a polyline at each of its points.
+std::vector<double> ArcLengths(const Path& line) {
+  std::vector<double> s(line.size(), 0.0);
+  for (std::size_t k = 1; k < line.size(); ++k) s[k] = s[k - 1] + (line[k] - line[k - 1]).norm();
+  return s;
+}
+
+// Where a point lies along a polyline: the arc length of its nearest point, with the first
+// and last pieces extended, so that a point behind the start has a negative arc length and
+// one past the end more than the length.
+double AlongPolyline(const Eigen::Vector2d& p, const Path& line, const std::vector<double>& arc) {
+  double best_d = std::numeric_limits<double>::infinity(), best_s = 0.0;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const Eigen::Vector2d a = line[k - 1], ab = line[k] - a;
+    const double len2 = ab.squaredNorm();
+    if (len2 <= 0) continue;
+    double t = (p - a).dot(ab) / len2;
+    const double lo = k == 1 ? -std::numeric_limits<double>::infinity() : 0.0;
+    const double hi = k + 1 == line.size() ? std::numeric_limits<double>::infinity() : 1.0;
+    t = std::clamp(t, lo, hi);
+    const double d = (a + t * ab - p).norm();
+    if (d < best_d) best_d = d, best_s = arc[k - 1] + t * std::sqrt(len2);
   }
-  return cell;
+  return best_s;
 }
 
 std::string F(double v, int digits = 4) { return FormatNumber(v, digits); }
@@ -186,7 +236,10 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
                            "dissertation_max_error_m"});
   CsvTable trials({"variant", "run", "completed", "end_state", "frames", "distance_m", "final_x_m", "final_y_m",
                    "final_error_m", "max_path_error_m", "mean_path_error_m"});
-  CsvTable error_vs_distance({"variant", "run", "distance_m", "path_error_m"});
+  // along_error_m (Fig. 3.17b): where the robot is along the taught path minus where the
+  // replay believed it was (decisions.csv's teach_frame); positive: ahead of its belief.
+  CsvTable error_vs_distance({"variant", "run", "distance_m", "path_error_m", "along_error_m"});
+  const std::vector<double> taught_arc = ArcLengths(taught);
   CsvTable paths({"variant", "run", "x_m", "y_m"});
   for (std::size_t k = 0; k < taught.size(); k += 3) {
     paths.AddRow({"teach", "teach", F(taught[k].x(), 6), F(taught[k].y(), 6)});
@@ -200,7 +253,10 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
       const io::LoggedRun run = io::ReadLoggedRun(run_dir, read_options);
       const Path path = RunPositions(run, &local);
       const std::string name = run_dir.filename().string();
-      const std::string state = LastDecisionState(run_dir);
+      const RunDecisions decided = ReadRunDecisions(run_dir);
+      const std::string state = decided.state.empty() ? "" : decided.state.back();
+      // One decision per frame, where the run has them.
+      const bool have_belief = decided.teach_frame.size() == path.size();
       const bool done = state.empty() || state == "finished";
       completed += done;
       double travelled = 0, next_sample = 0, max_path_error = 0, sum_path_error = 0;
@@ -210,7 +266,15 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
         max_path_error = std::max(max_path_error, e);
         sum_path_error += e;
         if (travelled >= next_sample) {
-          error_vs_distance.AddRow({group, name, F(travelled), F(e)});
+          std::string along;
+          if (have_belief) {
+            const double believed = std::clamp(decided.teach_frame[k], 0.0, static_cast<double>(taught.size() - 1));
+            const std::size_t i0 = static_cast<std::size_t>(std::floor(believed));
+            const std::size_t i1 = std::min(i0 + 1, taught.size() - 1);
+            const double believed_s = taught_arc[i0] + (believed - i0) * (taught_arc[i1] - taught_arc[i0]);
+            along = F(AlongPolyline(path[k], taught, taught_arc) - believed_s);
+          }
+          error_vs_distance.AddRow({group, name, F(travelled), F(e), along});
           next_sample += 0.5;
         }
         if (k % 3 == 0) paths.AddRow({group, name, F(path[k].x(), 6), F(path[k].y(), 6)});
@@ -310,7 +374,7 @@ TrialOutcome RunTrial(const PathfollowSimOptions& o, const io::TeachDatabase& db
   pathfollow::Replayer replayer(&db, ro);
   CsvTable decisions({"t_s", "segment", "state", "v_mps", "omega_radps", "features", "votes_left", "votes_right",
                       "delta", "heading_right_rad", "vision_heading_right_rad", "odometry_heading_right_rad",
-                      "roll_rad", "reason"});
+                      "roll_rad", "teach_frame", "reason"});
   TrialOutcome out;
   const int limit = static_cast<int>(o.timeout_factor * teach_frames + 10.0 * session.scenario().rate_hz);
   double step_s = 0;
@@ -330,7 +394,7 @@ TrialOutcome RunTrial(const PathfollowSimOptions& o, const io::TeachDatabase& db
     decisions.AddRow({F(f.t_s, 6), std::to_string(d.segment), std::string(pathfollow::ToString(d.state)), F(d.v_mps),
                       F(d.omega_radps), std::to_string(d.features), std::to_string(d.votes_left),
                       std::to_string(d.votes_right), F(d.delta), F(d.heading_right_rad), F(d.vision_heading_right_rad),
-                      F(d.odometry_heading_right_rad), F(d.roll_rad), d.reason});
+                      F(d.odometry_heading_right_rad), F(d.roll_rad), F(d.teach_frame, 6), d.reason});
     if (d.state == pathfollow::ReplayState::kFinished) {
       out.completed = true;
       break;

@@ -323,7 +323,7 @@ TEST_F(CliTest, BenchKltSyntheticWritesSummary) {
 TEST_F(CliTest, EvalPathfollowBadUsageAndMissingTeachRun) {
   const RunResult none = Run("eval pathfollow --out " + Quote((dir_ / "o").string()));
   EXPECT_EQ(none.exit_code, 2);
-  EXPECT_NE(none.err.find("exactly one of --sim SCENARIO, --runs DIR and --grief DIR"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("exactly one of --sim SCENARIO, --runs DIR, --grief DIR and --corridor DIR"), std::string::npos) << none.err;
   const RunResult moon = Run("eval pathfollow --sim moon --out " + Quote((dir_ / "o").string()));
   EXPECT_EQ(moon.exit_code, 2);
   EXPECT_NE(moon.err.find("unknown scenario 'moon'"), std::string::npos) << moon.err;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "otsv/eval/csv_reader.h"
 #include "otsv/eval/pathfollow.h"
 #include "otsv/io/logged_run.h"
 #include "test_util.h"
@@ -73,6 +74,30 @@ TEST_F(PathfollowRunsTest, AccuracyAndRepeatabilityOfKnownFinalPositions) {
     for (const char* f : {"table_3_1.csv", "trials.csv", "error_vs_distance.csv", "paths.csv", "summary.json"}) {
       EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
     }
+  }
+}
+
+// Fig. 3.17b's measure: where the robot is along the taught path minus where the replay
+// believed it was (decisions.csv's teach_frame).
+TEST_F(PathfollowRunsTest, AlongPathErrorAgainstTheReplaysBelief) {
+  const fs::path runs = dir_ / "along";
+  WriteRun(runs / "teach", 10.0, 0.0, false);  // 0.5 m per frame
+  const fs::path replay = runs / "replays" / "combination" / "trial_00";
+  WriteRun(replay, 10.0, 0.0, false);
+  {
+    // The replay believes itself two teach frames (1 m) behind where it is.
+    std::ofstream d(replay / "decisions.csv");
+    d << "t_s,segment,state,teach_frame,reason\n";
+    for (int k = 0; k <= 20; ++k) d << k * 0.1 << ",0," << (k < 20 ? "following" : "finished") << "," << k - 2 << ",\n";
+  }
+  EvaluatePathfollowRuns(runs, dir_ / "out", "lab");
+  const CsvData csv = ReadCsvFile(dir_ / "out" / "error_vs_distance.csv");
+  ASSERT_EQ(csv.header.back(), "along_error_m");
+  ASSERT_EQ(csv.rows.size(), 21u);
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    // A belief before the first teach frame counts as the first (frames 0 and 1).
+    const double expected = k < 2 ? 0.5 * static_cast<double>(k) : 1.0;
+    EXPECT_NEAR(std::stod(csv.rows[k].back()), expected, 1e-3) << "frame " << k;
   }
 }
 

@@ -156,6 +156,19 @@ double Replayer::Delta(double progress, double heading_rad, double feature_mse) 
 }
 
 ReplayDecision Replayer::Step(const cv::Mat& gray, double t_s, const Pose2& odometry) {
+  ReplayDecision d = Decide(gray, t_s, odometry);
+  d.teach_frame = TeachFrame();
+  return d;
+}
+
+double Replayer::TeachFrame() const {
+  const io::TeachSegment& seg = db_->segments[static_cast<std::size_t>(segment_)];
+  if (finished_) return static_cast<double>(seg.last_frame);
+  const double fraction = seg.duration_s > 0 ? std::clamp(teach_clock_s_ / seg.duration_s, 0.0, 1.0) : 1.0;
+  return static_cast<double>(seg.first_frame) + fraction * static_cast<double>(seg.last_frame - seg.first_frame);
+}
+
+ReplayDecision Replayer::Decide(const cv::Mat& gray, double t_s, const Pose2& odometry) {
   ReplayDecision d;
   d.segment = segment_;
   if (finished_) {

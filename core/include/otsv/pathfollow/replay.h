@@ -115,6 +115,11 @@ struct ReplayDecision {
   double vision_heading_right_rad = 0.0;  // its visual term (the mean of theta_d^(i))
   double odometry_heading_right_rad = 0.0;
   double roll_rad = 0.0;  // estimated roll of the current view against the milestone
+  // Where along the teach run the replay believes the robot is: the current segment's
+  // first teach frame plus its teach clock, in (fractional) teach frames. Compared with
+  // where the robot truly is along the taught path, it is the along-path error of
+  // Fig. 3.17b.
+  double teach_frame = 0.0;
 };
 
 class Replayer {
@@ -135,6 +140,8 @@ class Replayer {
   struct Tracked {
     cv::Point2f current, milestone;
   };
+  ReplayDecision Decide(const cv::Mat& gray, double t_s, const Pose2& odometry);
+  double TeachFrame() const;
   bool Correspond(const image::Pyramid& current);
   // Enters `segment`; `carried_m` / `carried_s` are how far (odometry progress) and how
   // long the robot has been past the previous milestone already.

@@ -1,11 +1,11 @@
-#include "otsv/reports/csv_reader.h"
+#include "otsv/eval/csv_reader.h"
 
 #include <fstream>
 #include <sstream>
 
 #include "otsv/base/error.h"
 
-namespace otsv::reports {
+namespace otsv::eval {
 
 CsvData ParseCsv(std::string_view text, const std::filesystem::path& source) {
   std::vector<std::vector<std::string>> records;
@@ -86,4 +86,4 @@ CsvData ReadCsvFile(const std::filesystem::path& path) {
   return ParseCsv(text.str(), path);
 }
 
-}  // namespace otsv::reports
+}  // namespace otsv::eval

@@ -30,6 +30,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(datasets)
 add_subdirectory(eval)
+add_subdirectory(runner)
 add_subdirectory(reports)
 add_subdirectory(cli)
 

@@ -11,7 +11,7 @@ add_executable(otsv
   sim_person_command.cc
   version_command.cc)
 target_link_libraries(otsv PRIVATE
-  otsv::base otsv::datasets otsv::eval otsv::reports otsv::sim
+  otsv::base otsv::datasets otsv::eval otsv::reports otsv::sim otsv::runner
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen opencv_core
   # `otsv version` reads the Ceres, OpenImageIO and GeographicLib versions from their headers.
   Ceres::ceres OpenImageIO::OpenImageIO GeographicLib::GeographicLib)

@@ -1,17 +1,126 @@
-// otsv run ...: the robot pipelines (teach, replay, follow, doors) on a camera or a logged
-// run. They come with the pipeline libraries; until then the group exists so that the
-// command tree is stable.
+// otsv run teach|replay: the real-time runner (otsv/runner) on the simulator, a camera, a
+// video, an image folder or a logged run, commanding the simulated robot, a robot over UDP
+// or none. `run follow` and `run doors` come with their capabilities.
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
 
 #include "commands.h"
+#include "otsv/runner/modes.h"
 
 namespace otsv::cli {
+namespace {
 
-void AddRunCommands(CLI::App* app, CommandTable* /*table*/) {
-  CLI::App* run = app->add_subcommand("run", "Run a pipeline on a camera or a logged run");
-  run->footer(
-      "The teach, replay, follow and doors pipelines come with their libraries; none is "
-      "built in this version.");
+struct RunFlags {
+  runner::RunOptions options;
+  std::string out, teach, camera, camera2, image_format = "png", variant = "combination";
+};
+
+void AddCommonFlags(CLI::App* c, RunFlags* f) {
+  runner::RunOptions& o = f->options;
+  c->add_option("--out", f->out, "Folder of the recorded run (logged run, decisions, stats.json)")->required();
+  c->add_flag("--overwrite", o.overwrite, "Replace a run already in --out");
+  c->add_option("--sim", o.sim_scenario, "Source: the simulator in closed loop, this scenario (otsv sim list)");
+  c->add_option("--seed", o.seed, "The scenario's seed")->capture_default_str();
+  c->add_option("--sim-seed", o.sim_seed,
+                "The session's seed (noise, light); default: teach --seed, replay --seed + 1000 (the first trial "
+                "of eval pathfollow)");
+  c->add_flag("--lockstep", o.lockstep,
+              "Simulator: step when the command for the last frame is out (deterministic) instead of in real time");
+  c->add_option("--sim-camera", o.sim_camera, "Simulator camera: pinhole or wide")->capture_default_str();
+  c->add_option("--camera", f->camera, "Source: a V4L2 camera (/dev/video0 or an index)");
+  c->add_option("--camera2", f->camera2, "A second camera (stereo pair)");
+  c->add_option("--video", o.video, "Source: a video file");
+  c->add_option("--images", o.images, "Source: an image folder (file-name order)");
+  c->add_option("--logged", o.logged, "Source: a logged run");
+  c->add_flag("--fast", o.fast, "Logged run or image folder: as fast as processed, not at the recorded rate");
+  c->add_option("--width", o.width_px, "Image width (simulator, camera request)")->capture_default_str();
+  c->add_option("--height", o.height_px, "Image height")->capture_default_str();
+  c->add_option("--rate", o.rate_hz, "Frame rate of cameras and image folders, Hz")->capture_default_str();
+  c->add_option("--hfov", o.hfov_deg, "Nominal horizontal field of view of a real camera, degrees")->capture_default_str();
+  c->add_option("--robot", o.robot, "sim, udp or none (default: sim with --sim, else none)")
+      ->check(CLI::IsMember({"sim", "udp", "none"}));
+  c->add_option("--udp-listen", o.udp.listen, "UDP: where odometry arrives (IPV4:PORT)")->capture_default_str();
+  c->add_option("--udp-robot", o.udp.robot, "UDP: where commands go (IPV4:PORT)")->capture_default_str();
+  c->add_option("--udp-deadline", o.udp.deadline_ms, "UDP: a command's deadline, ms")->capture_default_str();
+  c->add_option("--frame-timeout", o.pipeline.frame_timeout_s, "Stop when no frame came for this long, s")
+      ->capture_default_str();
+  c->add_option("--odometry-timeout", o.pipeline.odometry_timeout_s, "UDP: stop on odometry older than this, s")
+      ->capture_default_str();
+  c->add_option("--watchdog-timeout", o.pipeline.watchdog_timeout_s, "Zero the command when control stalls this long, s")
+      ->capture_default_str();
+  c->add_option("--max-speed", o.pipeline.max_speed_mps, "Speed limit, m/s")->capture_default_str();
+  c->add_option("--max-turn", o.pipeline.max_turn_radps, "Turn-rate limit, rad/s")->capture_default_str();
+  c->add_option("--max-duration", o.pipeline.max_duration_s, "End the run after this long, s (0: no limit)")
+      ->capture_default_str();
+  c->add_option("--image-format", f->image_format, "Recorded frames: png (lossless) or jpg")
+      ->check(CLI::IsMember({"png", "jpg"}))
+      ->capture_default_str();
+}
+
+runner::RunOptions Resolve(RunFlags* f) {
+  runner::RunOptions o = f->options;
+  o.out = f->out;
+  o.teach = f->teach;
+  if (!f->camera.empty()) o.cameras.push_back(f->camera);
+  if (!f->camera2.empty()) {
+    if (f->camera.empty()) throw UsageError("--camera2 needs --camera");
+    o.cameras.push_back(f->camera2);
+  }
+  o.image_extension = "." + f->image_format;
+  o.replay_options.variant =
+      f->variant == "vision_only" ? pathfollow::Variant::kVisionOnly : pathfollow::Variant::kCombination;
+  o.pipeline.stop_signal = runner::InstallStopSignals();
+  o.pipeline.progress = &std::cerr;
+  std::string error;
+  if (!o.Check(&error)) throw UsageError(error);
+  return o;
+}
+
+int Report(const char* mode, const runner::RunResult& r) {
+  const nlohmann::json j = r.stats.ToJson();
+  const auto& lat = j["latency_capture_to_command_ms"];
+  std::cout << fmt::format("run {}: {} frames in {:.1f} s ({} processed, {} dropped), latency p50 {} p99 {} ms, "
+                           "{} stops; ended: {}\n",
+                           mode, r.stats.frames_captured, r.stats.duration_s, r.stats.frames_processed,
+                           r.stats.frames_dropped, lat["p50"].dump(), lat["p99"].dump(), r.stats.stops.size(),
+                           r.stats.end_reason);
+  if (r.final_truth) {
+    std::cout << fmt::format("final true pose: x {:.3f} m, y {:.3f} m, theta {:.3f} rad\n", r.final_truth->x_m,
+                             r.final_truth->y_m, r.final_truth->theta_rad);
+  }
+  if (r.teach_segments > 0) std::cout << fmt::format("teach.db: {} segments\n", r.teach_segments);
+  std::cout << "wrote " << (r.out / "stats.json").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddRunCommands(CLI::App* app, CommandTable* table) {
+  CLI::App* run = app->add_subcommand("run", "Run a pipeline live: simulator, camera, video, image folder or logged run");
+  run->footer("`run follow` and `run doors` come with person following and door detection.");
   run->require_subcommand(0, 1);
+
+  auto teach = std::make_shared<RunFlags>();
+  CLI::App* t = run->add_subcommand(
+      "teach", "Record a teach run while the operator drives (in the simulator: the scenario's teleop script) and "
+               "build its teach.db");
+  AddCommonFlags(t, teach.get());
+  table->Add(t, [teach] { return Report("teach", runner::RunTeach(Resolve(teach.get()))); });
+
+  auto replay = std::make_shared<RunFlags>();
+  CLI::App* r = run->add_subcommand("replay", "Follow a taught path (funnel lane, Ch. 3), commanding the robot");
+  AddCommonFlags(r, replay.get());
+  r->add_option("--teach", replay->teach, "The teach run (a folder with teach.db) or the teach.db file")->required();
+  r->add_option("--variant", replay->variant, "combination or vision_only")
+      ->check(CLI::IsMember({"combination", "vision_only"}))
+      ->capture_default_str();
+  r->add_option("--start-offset-lateral", replay->options.start_lateral_m, "Simulator: start to the left, m");
+  r->add_option("--start-offset-along", replay->options.start_along_m, "Simulator: start ahead, m");
+  r->add_option("--start-offset-heading", replay->options.start_heading_deg, "Simulator: start turned left, degrees");
+  table->Add(r, [replay] { return Report("replay", runner::RunReplay(Resolve(replay.get()))); });
 }
 
 }  // namespace otsv::cli

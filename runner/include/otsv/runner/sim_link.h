@@ -1,0 +1,72 @@
+#pragma once
+
+// The simulator in closed loop as a source and a robot link (otsv/sim/session.h): the
+// source steps the SimSession with the newest command the link was sent and returns the
+// rendered frames with odometry, ground truth and GNSS. Real time (default): a step every
+// 1 / rate seconds of the runner's clock, with whatever command is newest then, as a real
+// robot would. Lockstep: each step waits for the command that reflects the previous frame
+// (at most lockstep_wait_s), so a run is deterministic and equals `otsv eval pathfollow`'s
+// loop, which steps with the decision of the frame just seen.
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "otsv/runner/robot_link.h"
+#include "otsv/runner/source.h"
+#include "otsv/sim/scenario.h"
+#include "otsv/sim/session.h"
+
+namespace otsv::runner {
+
+struct SimSourceOptions {
+  bool lockstep = false;
+  double lockstep_wait_s = 1.0;
+  // The scenario's teleoperation script drives (teach): each frame carries its command as
+  // the operator's, and the source ends when the script is done.
+  bool teleop = false;
+  // Stop after this many frames (0: no limit).
+  int max_frames = 0;
+};
+
+class SimSource : public Source {
+ public:
+  SimSource(sim::Scenario scenario, const sim::SessionOptions& session, const SimSourceOptions& options,
+            const Clock* clock);
+  ~SimSource() override;
+  ReadStatus Read(Frame* frame, std::string* error) override;
+  io::RunInfo Info() const override;
+
+  // Called by SimRobotLink.
+  void SetCommand(const Command& command);
+  const sim::SimSession& session() const { return *session_; }
+
+ private:
+  std::unique_ptr<sim::SimSession> session_;
+  SimSourceOptions options_;
+  sim::RobotOptions robot_;
+  const Clock* clock_;
+  std::unique_ptr<sim::TeleopDriver> teleop_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Command command_;
+  int frames_ = 0;
+  std::int64_t start_ns_ = 0;
+  bool teleop_done_ = false;
+};
+
+// Sends commands to a SimSource's robot.
+class SimRobotLink : public RobotLink {
+ public:
+  explicit SimRobotLink(SimSource* source) : source_(source) {}
+  std::string Name() const override { return "sim"; }
+  void Send(const Command& command) override;
+  std::map<std::string, std::int64_t> Counters() const override;
+
+ private:
+  SimSource* source_;
+  std::atomic<std::int64_t> sent_{0};
+};
+
+}  // namespace otsv::runner

@@ -1,0 +1,195 @@
+#include "otsv/runner/modes.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "otsv/base/atomic_file.h"
+#include "otsv/base/error.h"
+#include "otsv/io/teach_db.h"
+#include "otsv/runner/sim_link.h"
+
+namespace otsv::runner {
+namespace fs = std::filesystem;
+namespace {
+
+struct Assembly {
+  std::unique_ptr<Source> source;
+  SimSource* sim = nullptr;
+  std::unique_ptr<RobotLink> link;
+  std::uint32_t session_seed = 0;
+};
+
+// The replay start: the scenario's, offset along and across its heading (as
+// `eval pathfollow --start-offset-*`).
+Pose2 OffsetStart(const Pose2& start, const RunOptions& o) {
+  const double c = std::cos(start.theta_rad), s = std::sin(start.theta_rad);
+  return {start.x_m + c * o.start_along_m - s * o.start_lateral_m,
+          start.y_m + s * o.start_along_m + c * o.start_lateral_m,
+          start.theta_rad + o.start_heading_deg * std::numbers::pi / 180.0};
+}
+
+Assembly Assemble(const RunOptions& o, bool teach, int max_frames) {
+  const Clock* clock = &DefaultClock();
+  Assembly a;
+  if (!o.sim_scenario.empty()) {
+    sim::Scenario scenario = sim::MakeScenario(o.sim_scenario, o.seed);
+    sim::SessionOptions so;
+    a.session_seed = o.sim_seed >= 0 ? static_cast<std::uint32_t>(o.sim_seed) : (teach ? o.seed : o.seed + 1000u);
+    so.seed = a.session_seed;
+    so.camera = o.sim_camera;
+    so.width_px = o.width_px;
+    so.height_px = o.height_px;
+    so.replay = !teach;
+    if (!teach) so.start = OffsetStart(scenario.start, o);
+    SimSourceOptions sso;
+    sso.lockstep = o.lockstep;
+    sso.teleop = teach;
+    sso.max_frames = max_frames;
+    auto sim = std::make_unique<SimSource>(std::move(scenario), so, sso, clock);
+    a.sim = sim.get();
+    a.source = std::move(sim);
+  } else if (!o.logged.empty()) {
+    a.source = MakeLoggedRunSource(o.logged, o.fast, clock);
+  } else if (!o.images.empty()) {
+    a.source = MakeImageFolderSource(o.images, o.rate_hz, o.fast, o.hfov_deg, clock);
+  } else {
+    VideoSourceOptions vo;
+    vo.is_file = !o.video.empty();
+    vo.devices = vo.is_file ? std::vector<std::string>{o.video} : o.cameras;
+    vo.width_px = o.width_px;
+    vo.height_px = o.height_px;
+    vo.rate_hz = o.rate_hz;
+    vo.hfov_deg = o.hfov_deg;
+    a.source = MakeVideoSource(vo, clock);
+  }
+  const std::string robot = o.robot.empty() ? (a.sim != nullptr ? "sim" : "none") : o.robot;
+  if (robot == "sim") {
+    a.link = std::make_unique<SimRobotLink>(a.sim);
+  } else if (robot == "udp") {
+    a.link = std::make_unique<UdpRobotLink>(o.udp, clock);
+  } else {
+    a.link = std::make_unique<NullRobotLink>();
+  }
+  return a;
+}
+
+nlohmann::json Config(const RunOptions& o, const std::string& mode, const Assembly& a) {
+  nlohmann::json c = {{"mode", mode},
+                      {"robot", a.link->Name()},
+                      {"frame_timeout_s", o.pipeline.frame_timeout_s},
+                      {"watchdog_timeout_s", o.pipeline.watchdog_timeout_s},
+                      {"max_speed_mps", o.pipeline.max_speed_mps},
+                      {"max_turn_radps", o.pipeline.max_turn_radps},
+                      {"width_px", o.width_px},
+                      {"height_px", o.height_px}};
+  if (a.sim != nullptr) {
+    c["sim"] = {{"scenario", o.sim_scenario},
+                {"seed", o.seed},
+                {"session_seed", a.session_seed},
+                {"lockstep", o.lockstep},
+                {"rate_hz", a.sim->session().scenario().rate_hz},
+                {"camera", o.sim_camera}};
+  } else {
+    c["source"] = !o.logged.empty() ? o.logged : !o.images.empty() ? o.images : !o.video.empty() ? o.video
+                                                                                                   : fmt::format("{}", fmt::join(o.cameras, ","));
+  }
+  if (!o.teach.empty()) c["teach"] = o.teach.string();
+  return c;
+}
+
+RunResult Finish(const RunOptions& o, const Assembly& a, const std::string& mode, RunStats stats) {
+  RunResult result;
+  result.out = o.out;
+  nlohmann::json j = stats.ToJson();
+  j["config"] = Config(o, mode, a);
+  if (a.sim != nullptr) {
+    const Pose2 truth = a.sim->session().frame().truth;
+    result.final_truth = truth;
+    j["final_truth"] = {{"x_m", truth.x_m}, {"y_m", truth.y_m}, {"theta_rad", truth.theta_rad}};
+  }
+  WriteFileAtomic(o.out / "stats.json", j.dump(2) + "\n");
+  result.stats = std::move(stats);
+  return result;
+}
+
+RecorderOptions MakeRecorderOptions(const RunOptions& o) {
+  RecorderOptions ro;
+  ro.overwrite = o.overwrite;
+  ro.image_extension = o.image_extension;
+  ro.wait_when_full = !o.sim_scenario.empty() && o.lockstep;
+  return ro;
+}
+
+}  // namespace
+
+bool RunOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  const int sources = !sim_scenario.empty() + !cameras.empty() + !video.empty() + !images.empty() + !logged.empty();
+  if (sources != 1) return fail("give exactly one source: --sim, --camera, --video, --images or --logged");
+  if (cameras.size() > 2) return fail("at most two cameras (--camera, --camera2)");
+  if (!robot.empty() && robot != "sim" && robot != "udp" && robot != "none") return fail("--robot must be sim, udp or none");
+  if (robot == "sim" && sim_scenario.empty()) return fail("--robot sim needs --sim SCENARIO");
+  if (!sim_scenario.empty() && (robot == "udp" || robot == "none")) {
+    return fail("the simulator is its own robot: --robot sim (or leave --robot out)");
+  }
+  if (out.empty()) return fail("--out is required");
+  if (width_px < 16 || height_px < 16 || width_px > 4096 || height_px > 4096) return fail("--width/--height must be 16..4096");
+  if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be in (0, 1000] Hz");
+  if (!(hfov_deg > 1 && hfov_deg < 179)) return fail("--hfov must be in (1, 179) degrees");
+  if (!std::isfinite(start_lateral_m) || !std::isfinite(start_along_m) || !std::isfinite(start_heading_deg)) {
+    return fail("start offsets must be finite");
+  }
+  return pipeline.Check(error) && teach_options.Check(error) && replay_options.Check(error);
+}
+
+RunResult RunTeach(const RunOptions& o) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("run teach: " + error);
+  Assembly a = Assemble(o, /*teach=*/true, 0);
+  PipelineOptions po = o.pipeline;
+  po.wall_clock_safety = !a.sim || !o.lockstep;
+  const io::RunInfo info = a.source->Info();
+  TeachCapability teach(o.teach_options, info.cameras.at(0), info.rate_hz);
+  Recorder recorder(o.out, info, teach.DetailColumns(), MakeRecorderOptions(o));
+  Pipeline pipeline(a.source.get(), &teach, a.link.get(), &recorder, &DefaultClock(), po);
+  RunStats stats = pipeline.Run();
+  const io::TeachDatabase db = teach.Finish(a.sim != nullptr ? "sim:" + o.sim_scenario : o.out.string());
+  io::WriteTeachDatabase(o.out / "teach.db", db);
+  RunResult result = Finish(o, a, "teach", std::move(stats));
+  result.teach_segments = static_cast<int>(db.segments.size());
+  return result;
+}
+
+RunResult RunReplay(const RunOptions& o) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("run replay: " + error);
+  if (o.teach.empty()) throw InputError("run replay: --teach is required");
+  const fs::path db_path = fs::is_directory(o.teach) ? o.teach / "teach.db" : o.teach;
+  const io::TeachDatabase db = io::ReadTeachDatabase(db_path);
+  if (db.segments.empty()) throw InputError(db_path, "the teach database has no segment");
+  // As `eval pathfollow`: a replay may take twice the teach run's frames and 10 s more.
+  const int teach_frames = static_cast<int>(db.segments.back().last_frame + 1);
+  const double rate = db.rate_hz > 0 ? db.rate_hz : o.rate_hz;
+  Assembly a = Assemble(o, /*teach=*/false, static_cast<int>(2.0 * teach_frames + 10.0 * rate));
+  const io::RunInfo info = a.source->Info();
+  const io::CameraInfo& cam = info.cameras.at(0);
+  if (cam.width_px != db.width_px || cam.height_px != db.height_px) {
+    throw InputError(db_path, fmt::format("taught at {}x{}, but camera '{}' gives {}x{}", db.width_px, db.height_px,
+                                          cam.name, cam.width_px, cam.height_px));
+  }
+  pathfollow::ReplayOptions ro = o.replay_options;
+  if (a.sim != nullptr) ro.seed = a.session_seed;  // as eval pathfollow's trials
+  PathFollowCapability follower(&db, ro);
+  Recorder recorder(o.out, info, follower.DetailColumns(), MakeRecorderOptions(o));
+  PipelineOptions po = o.pipeline;
+  po.wall_clock_safety = !a.sim || !o.lockstep;
+  Pipeline pipeline(a.source.get(), &follower, a.link.get(), &recorder, &DefaultClock(), po);
+  return Finish(o, a, "replay", pipeline.Run());
+}
+
+}  // namespace otsv::runner

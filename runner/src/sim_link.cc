@@ -1,0 +1,71 @@
+#include "otsv/runner/sim_link.h"
+
+#include <chrono>
+
+namespace otsv::runner {
+
+SimSource::SimSource(sim::Scenario scenario, const sim::SessionOptions& session, const SimSourceOptions& options,
+                     const Clock* clock)
+    : options_(options), robot_(session.robot), clock_(clock) {
+  if (options.teleop) teleop_ = std::make_unique<sim::TeleopDriver>(scenario.teleop);
+  session_ = std::make_unique<sim::SimSession>(std::move(scenario), session);
+}
+
+SimSource::~SimSource() = default;
+
+void SimSource::SetCommand(const Command& command) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    command_ = command;
+  }
+  changed_.notify_all();
+}
+
+ReadStatus SimSource::Read(Frame* frame, std::string* /*error*/) {
+  if (teleop_done_ || (options_.max_frames > 0 && frames_ >= options_.max_frames)) return ReadStatus::kEnd;
+  if (frames_ == 0) {
+    start_ns_ = clock_->NowNs();
+  } else {
+    Command command;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (options_.lockstep) {
+        // The command that reflects the frame just handed out (seq frames_ - 1).
+        changed_.wait_for(lock, std::chrono::nanoseconds(SecondsToNs(options_.lockstep_wait_s)),
+                          [&] { return command_.frame_seq >= frames_ - 1; });
+      }
+      command = command_;
+    }
+    if (!options_.lockstep) clock_->SleepUntilNs(start_ns_ + SecondsToNs(frames_ * session_->dt_s()));
+    if (!command.stop_reason.empty()) command.v_mps = command.omega_radps = 0.0;
+    session_->Step(command.v_mps, command.omega_radps);
+  }
+  ++frames_;
+  const sim::SimFrame& f = session_->frame();
+  const io::FrameRecord record = session_->Record();
+  frame->t_s = f.t_s;
+  frame->images.clear();
+  for (const cv::Mat& m : f.images) frame->images.push_back(m.clone());
+  frame->odometry = f.odometry;
+  frame->gt = record.gt;
+  frame->gnss = record.gnss;
+  frame->operator_command.reset();
+  if (teleop_) {
+    const Eigen::Vector2d cmd = teleop_->Command(f.truth, robot_);
+    // As sim::RenderTeachRun: the frame at which the script is done is the teach run's last.
+    teleop_done_ = teleop_->done();
+    frame->operator_command = OperatorCommand{cmd.x(), cmd.y()};
+  }
+  return ReadStatus::kFrame;
+}
+
+io::RunInfo SimSource::Info() const { return session_->RunInfo(); }
+
+void SimRobotLink::Send(const Command& command) {
+  ++sent_;
+  source_->SetCommand(command);
+}
+
+std::map<std::string, std::int64_t> SimRobotLink::Counters() const { return {{"commands_sent", sent_.load()}}; }
+
+}  // namespace otsv::runner

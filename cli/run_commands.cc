@@ -29,6 +29,7 @@ void AddCommonFlags(CLI::App* c, RunFlags* f) {
                 "of eval pathfollow)");
   c->add_flag("--lockstep", o.lockstep,
               "Simulator: step when the command for the last frame is out (deterministic) instead of in real time");
+  c->add_option("--frames", o.max_frames, "Simulator: stop after this many frames (0: no limit of this kind)");
   c->add_option("--sim-camera", o.sim_camera, "Simulator camera: pinhole or wide")->capture_default_str();
   c->add_option("--camera", f->camera, "Source: a V4L2 camera (/dev/video0 or an index)");
   c->add_option("--camera2", f->camera2, "A second camera (stereo pair)");

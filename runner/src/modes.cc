@@ -138,6 +138,7 @@ bool RunOptions::Check(std::string* error) const {
     return fail("the simulator is its own robot: --robot sim (or leave --robot out)");
   }
   if (out.empty()) return fail("--out is required");
+  if (max_frames < 0) return fail("--frames must be >= 0");
   if (width_px < 16 || height_px < 16 || width_px > 4096 || height_px > 4096) return fail("--width/--height must be 16..4096");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be in (0, 1000] Hz");
   if (!(hfov_deg > 1 && hfov_deg < 179)) return fail("--hfov must be in (1, 179) degrees");
@@ -150,7 +151,7 @@ bool RunOptions::Check(std::string* error) const {
 RunResult RunTeach(const RunOptions& o) {
   std::string error;
   if (!o.Check(&error)) throw InputError("run teach: " + error);
-  Assembly a = Assemble(o, /*teach=*/true, 0);
+  Assembly a = Assemble(o, /*teach=*/true, o.max_frames);
   PipelineOptions po = o.pipeline;
   po.wall_clock_safety = !a.sim || !o.lockstep;
   const io::RunInfo info = a.source->Info();
@@ -175,7 +176,7 @@ RunResult RunReplay(const RunOptions& o) {
   // As `eval pathfollow`: a replay may take twice the teach run's frames and 10 s more.
   const int teach_frames = static_cast<int>(db.segments.back().last_frame + 1);
   const double rate = db.rate_hz > 0 ? db.rate_hz : o.rate_hz;
-  Assembly a = Assemble(o, /*teach=*/false, static_cast<int>(2.0 * teach_frames + 10.0 * rate));
+  Assembly a = Assemble(o, /*teach=*/false, o.max_frames > 0 ? o.max_frames : static_cast<int>(2.0 * teach_frames + 10.0 * rate));
   const io::RunInfo info = a.source->Info();
   const io::CameraInfo& cam = info.cameras.at(0);
   if (cam.width_px != db.width_px || cam.height_px != db.height_px) {

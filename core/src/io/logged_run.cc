@@ -937,6 +937,7 @@ LoggedRun ReadLoggedRun(const fs::path& dir, const ReadLoggedRunOptions& options
     run.frames.push_back(std::move(r));
   }
 
+  run.cut_short = run.truncated_tail || !run.info.frame_count;
   if (run.info.frame_count &&
       *run.info.frame_count != static_cast<std::int64_t>(run.frames.size())) {
     throw InputError(dir / kRunJsonName,

@@ -223,6 +223,10 @@ struct LoggedRun {
   // The last line of frames.csv lacked its '\n' (a write cut off by a crash) and was
   // dropped; one of `warnings` says so.
   bool truncated_tail = false;
+  // The run did not end cleanly: run.json has no frame_count (the writer was never closed:
+  // the recording process was killed or crashed, or is still writing), or the tail was cut
+  // off. Its frames up to the last complete line are whole.
+  bool cut_short = false;
   // "FILE:LINE: why" for each thing tolerated.
   std::vector<std::string> warnings;
 };

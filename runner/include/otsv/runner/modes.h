@@ -24,6 +24,8 @@ struct RunOptions {
                                  // seed + 1000, the session of `eval pathfollow`'s first trial
   bool lockstep = false;         // see otsv/runner/sim_link.h
   std::string sim_camera = "pinhole";
+  int max_frames = 0;            // simulator: stop after this many frames (0: teach: the
+                                 // script's end; replay: eval pathfollow's limit)
   double start_lateral_m = 0.0, start_along_m = 0.0, start_heading_deg = 0.0;  // replay start
   std::vector<std::string> cameras;  // V4L2 devices; two make a stereo pair
   std::string video;

@@ -1,0 +1,8 @@
+# The runner: fault injection on the pipeline, the UDP protocol, the recorder under
+# SIGKILL, the sources, and the closed loop with the simulator against eval pathfollow.
+otsv_add_test(runner_test
+  SOURCES fakes.cc pipeline_test.cc recorder_test.cc sources_test.cc udp_test.cc
+  DEPS otsv::runner otsv::io otsv::image opencv_videoio)
+otsv_add_test(runner_sim_test
+  SOURCES closed_loop_test.cc
+  DEPS otsv::runner otsv::eval)

@@ -1,0 +1,110 @@
+// The runner in closed loop with the simulator (issue 7): `run replay --sim lab` drives the
+// simulated robot along the taught path through the same code as `eval pathfollow --sim
+// lab`, so on the same seed it must end where the eval's replay ends (and as close to the
+// goal); `run teach` builds the teach database that the eval builds from the same frames.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "otsv/eval/pathfollow.h"
+#include "otsv/io/logged_run.h"
+#include "otsv/io/teach_db.h"
+#include "otsv/runner/modes.h"
+#include "test_util.h"
+
+namespace otsv::runner {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ClosedLoopTest : public otsv::testing::TempDirTest {};
+
+// The row of trials.csv: column name -> value.
+std::map<std::string, std::string> TrialRow(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  std::map<std::string, std::string> out;
+  std::stringstream h(header), r(row);
+  std::string name, value;
+  while (std::getline(h, name, ',') && std::getline(r, value, ',')) out[name] = value;
+  return out;
+}
+
+TEST_F(ClosedLoopTest, ReplayThroughTheRunnerMatchesEvalPathfollowOnLab) {
+  // The eval: teach by the teleop script, one replay from the taught start (no start
+  // error, so that the runner can start from the same pose).
+  eval::PathfollowSimOptions eo;
+  eo.scenario = "lab";
+  eo.trials = 1;
+  eo.seed = 1;
+  eo.variants = {pathfollow::Variant::kCombination};
+  eo.start_lateral_sigma_m = eo.start_along_sigma_m = eo.start_heading_sigma_deg = 0.0;
+  eval::RunPathfollowSim(eo, dir_ / "eval");
+  const auto trial = TrialRow(dir_ / "eval" / "trials.csv");
+  ASSERT_EQ(trial.at("completed"), "1");
+  const double eval_x = std::stod(trial.at("final_x_m")), eval_y = std::stod(trial.at("final_y_m"));
+  const double eval_error = std::stod(trial.at("final_error_m"));
+
+  // The runner: the eval's teach.db, the same scenario seed and session seed (the eval's
+  // first trial), lockstep so that the run does not depend on this machine's load.
+  RunOptions o;
+  o.sim_scenario = "lab";
+  o.seed = 1;
+  o.lockstep = true;
+  o.teach = dir_ / "eval";
+  // Beside the eval's own replay, so that `eval pathfollow --runs` evaluates both.
+  o.out = dir_ / "eval" / "replays" / "runner" / "trial_00";
+  o.image_extension = ".jpg";
+  const RunResult r = RunReplay(o);
+  ASSERT_TRUE(r.final_truth.has_value());
+  EXPECT_EQ(r.stats.end_reason.rfind("finished", 0), 0u) << r.stats.end_reason;
+  EXPECT_EQ(r.stats.frames_dropped, 0);
+  EXPECT_EQ(r.stats.frames_recorded, r.stats.frames_captured);
+  EXPECT_NEAR(r.final_truth->x_m, eval_x, 1e-3);
+  EXPECT_NEAR(r.final_truth->y_m, eval_y, 1e-3);
+
+  // The recorded run is one that `eval pathfollow --runs` reads: the same accuracy.
+  const eval::PathfollowResult from_runs = eval::EvaluatePathfollowRuns(dir_ / "eval", dir_ / "runs_eval", "lab");
+  const auto& m = from_runs.summary.metrics;
+  const double runner_error = m.at("runner").at("accuracy_m").get<double>();
+  EXPECT_EQ(m.at("runner").at("trials_completed").get<int>(), 1);
+  EXPECT_NEAR(runner_error, m.at("combination").at("accuracy_m").get<double>(), 1e-3);
+  EXPECT_NEAR(runner_error, eval_error, 1e-3);
+  EXPECT_LT(runner_error, 0.3);  // README, Table 3.1: lab accuracy 0.19 m over 10 trials
+}
+
+TEST_F(ClosedLoopTest, TeachThroughTheRunnerBuildsTheEvalsTeachDatabase) {
+  RunOptions o;
+  o.sim_scenario = "lab";
+  o.seed = 1;
+  o.lockstep = true;
+  o.max_frames = 100;  // 3.3 s of the lab's teleop script
+  o.out = dir_ / "teach";
+  const RunResult r = RunTeach(o);
+  EXPECT_EQ(r.stats.frames_captured, 100);
+  EXPECT_EQ(r.stats.frames_recorded, 100);
+  const io::TeachDatabase live = io::ReadTeachDatabase(dir_ / "teach" / "teach.db");
+  // The eval's way: from the recorded run's (lossless PNG) frames.
+  const io::TeachDatabase from_files = eval::TeachFromLoggedRun(dir_ / "teach", pathfollow::TeachOptions());
+  ASSERT_EQ(live.segments.size(), from_files.segments.size());
+  ASSERT_GE(live.segments.size(), 3u);
+  for (std::size_t s = 0; s < live.segments.size(); ++s) {
+    EXPECT_EQ(live.segments[s].features.size(), from_files.segments[s].features.size()) << "segment " << s;
+    EXPECT_NEAR(live.segments[s].length_m, from_files.segments[s].length_m, 1e-9);
+  }
+  // The robot drove: the teleop script's commands went through the pipeline to the robot.
+  EXPECT_GT(live.segments.back().profile.back().distance_m + live.segments.front().length_m, 0.5);
+  const io::LoggedRun run = io::ReadLoggedRun(dir_ / "teach");
+  EXPECT_FALSE(run.cut_short);
+  EXPECT_GT(std::hypot(run.frames.back().gt->x_m - run.frames.front().gt->x_m,
+                       run.frames.back().gt->y_m - run.frames.front().gt->y_m),
+            0.5);
+}
+
+}  // namespace
+}  // namespace otsv::runner

@@ -81,13 +81,11 @@ runner::RunOptions Resolve(RunFlags* f) {
 }
 
 int Report(const char* mode, const runner::RunResult& r) {
-  const nlohmann::json j = r.stats.ToJson();
-  const auto& lat = j["latency_capture_to_command_ms"];
-  std::cout << fmt::format("run {}: {} frames in {:.1f} s ({} processed, {} dropped), latency p50 {} p99 {} ms, "
-                           "{} stops; ended: {}\n",
+  std::cout << fmt::format("run {}: {} frames in {:.1f} s ({} processed, {} dropped), capture-to-command latency "
+                           "p50 {:.2f} ms, p99 {:.2f} ms, {} stops; ended: {}\n",
                            mode, r.stats.frames_captured, r.stats.duration_s, r.stats.frames_processed,
-                           r.stats.frames_dropped, lat["p50"].dump(), lat["p99"].dump(), r.stats.stops.size(),
-                           r.stats.end_reason);
+                           r.stats.frames_dropped, runner::Quantile(r.stats.latency_ms, 0.5),
+                           runner::Quantile(r.stats.latency_ms, 0.99), r.stats.stops.size(), r.stats.end_reason);
   if (r.final_truth) {
     std::cout << fmt::format("final true pose: x {:.3f} m, y {:.3f} m, theta {:.3f} rad\n", r.final_truth->x_m,
                              r.final_truth->y_m, r.final_truth->theta_rad);

@@ -82,7 +82,7 @@ class CliTest : public testing::TempDirTest {
 TEST_F(CliTest, HelpExitsZeroForEverySubcommand) {
   const std::vector<std::string> commands = {"",         "eval",      "run",    "sim",
                                              "sim list", "sim render", "sim sheet", "bench", "bench klt",
-                                             "report",   "version"};
+                                             "report",   "version",   "run teach", "run replay"};
   for (const std::string& command : commands) {
     SCOPED_TRACE("otsv " + command + " --help");
     const RunResult r = Run(command + " --help");
@@ -164,16 +164,10 @@ TEST_F(CliTest, MissingSubcommandPrintsHelpAndExitsTwo) {
   EXPECT_EQ(eval.exit_code, 2);
   EXPECT_NE(eval.err.find("needs a subcommand: pathfollow"), std::string::npos) << eval.err;
 
-  for (const std::string group : {"run"}) {
-    SCOPED_TRACE(group);
-    const RunResult r = Run(group);
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("Usage"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("no " + group + " subcommands are built in this version"),
-              std::string::npos)
-        << r.err;
-    EXPECT_EQ(r.out, "");
-  }
+  const RunResult run = Run("run");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("needs a subcommand: teach, replay"), std::string::npos) << run.err;
+  EXPECT_EQ(run.out, "");
 }
 
 TEST_F(CliTest, SimListAndRender) {

@@ -6,3 +6,8 @@ otsv_add_test(runner_test
 otsv_add_test(runner_sim_test
   SOURCES closed_loop_test.cc
   DEPS otsv::runner otsv::eval)
+otsv_add_test(runner_cli_test
+  SOURCES cli_run_test.cc
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(runner_cli_test PRIVATE OTSV_BINARY="$<TARGET_FILE:otsv>")
+add_dependencies(runner_cli_test otsv)

@@ -18,3 +18,4 @@ target_link_libraries(otsv PRIVATE
 target_compile_options(otsv PRIVATE ${OTSV_WARNING_FLAGS})
 target_compile_definitions(otsv PRIVATE OTSV_VERSION="${PROJECT_VERSION}")
 set_target_properties(otsv PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+target_compile_definitions(otsv PRIVATE OTSV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "otsv/base/error.h"
+#include "otsv/eval/output.h"
 
 namespace otsv::cli {
 namespace {
@@ -88,6 +89,7 @@ int Main(int argc, char** argv) {
   app.set_version_flag("--version", VersionLine(), "Print the version and exit");
   app.require_subcommand(0, 1);
 
+  eval::SetCommandLine(argc, argv);  // recorded in every summary.json as config.command
   CommandTable table;
   AddEvalCommands(&app, &table);
   AddRunCommands(&app, &table);

@@ -73,8 +73,29 @@ void EnsureOutputDir(const std::filesystem::path& out_dir) {
   }
 }
 
+namespace {
+std::string& CommandLineStorage() {
+  static std::string command;
+  return command;
+}
+}  // namespace
+
+void SetCommandLine(int argc, const char* const* argv) {
+  std::string line = "otsv";  // argv[0] is wherever the binary sits; the command is what matters
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_of(" \t\n'\"\\$`*?;&|<>()") == std::string::npos;
+    line += " " + (plain ? arg : "'" + arg + "'");
+  }
+  CommandLineStorage() = line;
+}
+
+const std::string& CommandLine() { return CommandLineStorage(); }
+
 void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary) {
-  WriteFileAtomic(out_dir / "summary.json", summary.ToJson().dump(2) + "\n");
+  nlohmann::json j = summary.ToJson();
+  if (!CommandLine().empty() && !j["config"].contains("command")) j["config"]["command"] = CommandLine();
+  WriteFileAtomic(out_dir / "summary.json", j.dump(2) + "\n");
 }
 
 Summary ReadSummary(const std::filesystem::path& path) {

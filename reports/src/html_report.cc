@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <map>
 #include <system_error>
 #include <utility>
 
@@ -33,6 +35,13 @@ tr:nth-child(even) td { background: #fafafa; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 table.kv td:first-child { font-family: ui-monospace, monospace; }
 nav ul { padding-left: 1.2em; }
+.warning { background: #fff4e5; border-left: 4px solid #f0a020; padding: 0.4em 0.8em; }
+.figures { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
+figure { margin: 0.5em 0 1em 0; max-width: 100%; flex: 0 1 auto; width: 640px; }
+figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { font-size: 0.9em; color: #444; max-width: 60em; }
+figcaption code { font-size: 0.95em; background: #f5f5f5; padding: 0 0.2em; word-break: break-all; }
+td.better { font-weight: bold; }
 )";
 
 bool LooksNumeric(const std::string& cell) {
@@ -61,9 +70,12 @@ void Flatten(const nlohmann::json& value, const std::string& prefix, int digits,
   out->emplace_back(prefix, ValueText(value, digits));
 }
 
-std::string Cell(const char* tag, const std::string& text) {
+// A table cell; numbers align right, `bold` marks the better of a pair.
+std::string Cell(const char* tag, const std::string& text, bool bold = false) {
   const bool num = std::string_view(tag) == "td" && LooksNumeric(text);
-  return fmt::format("<{}{}>{}</{}>", tag, num ? " class=\"num\"" : "", EscapeHtml(text), tag);
+  std::string cls = num ? "num" : "";
+  if (bold) cls += cls.empty() ? "better" : " better";
+  return fmt::format("<{}{}>{}</{}>", tag, cls.empty() ? "" : " class=\"" + cls + "\"", EscapeHtml(text), tag);
 }
 
 void AppendKeyValueTable(const std::string& title, const nlohmann::json& object, int digits,
@@ -110,6 +122,144 @@ void AppendCsvTable(const ReportCsv& csv, std::string* html) {
     *html += "</tr>\n";
   }
   *html += "</table></div>\n";
+}
+
+const ReportCsv* FindCsv(const ReportInput& input, std::string_view name) {
+  for (const ReportCsv& c : input.csv_files) {
+    if (c.file_name == name) return &c;
+  }
+  return nullptr;
+}
+
+// Column `name` of a row, empty when the file has no such column.
+std::string Column(const ReportCsv& csv, const std::vector<std::string>& row, std::string_view name) {
+  for (std::size_t c = 0; c < csv.header.size() && c < row.size(); ++c) {
+    if (csv.header[c] == name) return row[c];
+  }
+  return {};
+}
+
+// A table of rows; a cell in `better` (same shape) is shown in bold.
+void AppendRows(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                const std::vector<std::vector<bool>>& better, std::string* html) {
+  *html += "<div class=\"scroll\"><table>\n<tr>";
+  for (const std::string& h : header) *html += Cell("th", h);
+  *html += "</tr>\n";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    *html += "<tr>";
+    for (std::size_t c = 0; c < rows[r].size(); ++c) {
+      const bool bold = r < better.size() && c < better[r].size() && better[r][c];
+      *html += Cell("td", rows[r][c], bold);
+    }
+    *html += "</tr>\n";
+  }
+  *html += "</table></div>\n";
+}
+
+double ToDouble(const std::string& s) {
+  if (!LooksNumeric(s)) return std::nan("");
+  return std::strtod(s.c_str(), nullptr);
+}
+
+// Table 3.1: ours beside the dissertation's, lower is better (the lower of a pair in bold,
+// as the dissertation marks the lowest number).
+void AppendTable31(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "table_3_1.csv");
+    if (t == nullptr) continue;
+    for (const auto& row : t->rows) {
+      std::vector<std::string> out = {in->name, Column(*t, row, "scenario"), Column(*t, row, "variant"),
+                                      Column(*t, row, "trials_completed") + "/" + Column(*t, row, "trials")};
+      std::vector<bool> bold(out.size(), false);
+      for (const char* m : {"accuracy_m", "repeatability_m", "max_error_m"}) {
+        const std::string ours = Column(*t, row, m), ref = Column(*t, row, std::string("dissertation_") + m);
+        out.push_back(ours);
+        out.push_back(ref.empty() ? "-" : ref);
+        const double a = ToDouble(ours), b = ToDouble(ref);
+        bold.push_back(a <= b);
+        bold.push_back(b < a);
+      }
+      rows.push_back(std::move(out));
+      better.push_back(std::move(bold));
+    }
+  }
+  *html += "<h3>Table 3.1: accuracy and repeatability, ours beside the dissertation's (m)</h3>\n";
+  AppendRows({"folder", "scenario", "variant", "completed", "accuracy", "dissertation", "repeatability",
+              "dissertation", "max error", "dissertation"},
+             rows, better, html);
+}
+
+void AppendGriefTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "grief_sets.csv");
+    if (t == nullptr) continue;
+    for (const auto& row : t->rows) {
+      if (Column(*t, row, "set") != "all") continue;
+      rows.push_back({in->name, Column(*t, row, "method"), Column(*t, row, "turn_pairs"),
+                      Column(*t, row, "turn_direction_accuracy"), Column(*t, row, "dont_turn_share"),
+                      Column(*t, row, "ms_per_pair")});
+    }
+  }
+  *html += "<h3>Turn direction over all sets (histogram: the SIFT histogram-voting baseline)</h3>\n";
+  AppendRows({"folder", "method", "turn pairs", "turn direction accuracy", "don't-turn share", "ms per pair"},
+             rows, {}, html);
+}
+
+void AppendKltTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "conditions.csv");
+    if (t == nullptr) continue;
+    std::vector<std::string> order;
+    std::map<std::string, std::pair<std::string, std::string>> by_condition;  // ours, opencv
+    for (const auto& row : t->rows) {
+      const std::string cond = Column(*t, row, "condition"), tracker = Column(*t, row, "tracker");
+      if (tracker != "ours" && tracker != "opencv") continue;
+      if (!by_condition.count(cond)) order.push_back(cond);
+      (tracker == "ours" ? by_condition[cond].first : by_condition[cond].second) = Column(*t, row, "survival");
+    }
+    for (const std::string& cond : order) {
+      const auto& [ours, cv] = by_condition[cond];
+      rows.push_back({in->name, cond, ours, cv});
+      better.push_back({false, false, ToDouble(ours) >= ToDouble(cv), ToDouble(cv) > ToDouble(ours)});
+    }
+  }
+  *html += "<h3>Survival within 1 px, ours beside OpenCV's calcOpticalFlowPyrLK</h3>\n";
+  AppendRows({"folder", "condition", "ours", "OpenCV"}, rows, better, html);
+}
+
+// The kind's headline table; kinds without one (doors and person until their evals land:
+// the extension point) show their CSVs in the folder sections only.
+void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& inputs, std::string* html) {
+  switch (kind) {
+    case EvalKind::kPathfollowSim: AppendTable31(inputs, html); break;
+    case EvalKind::kPathfollowGrief: AppendGriefTable(inputs, html); break;
+    case EvalKind::kKltBench: AppendKltTable(inputs, html); break;
+    case EvalKind::kDoors:
+      for (const ReportInput* in : inputs) {
+        if (const ReportCsv* t = FindCsv(*in, "table_5_1.csv")) {
+          *html += fmt::format("<h3>Table 5.1 ({})</h3>\n", EscapeHtml(in->name));
+          AppendRows(t->header, t->rows, {}, html);
+        }
+      }
+      break;
+    case EvalKind::kPerson:
+    case EvalKind::kOther: break;
+  }
+}
+
+void AppendFigure(const Figure& f, std::string* html) {
+  *html += fmt::format("<figure>\n<h3>{}</h3>\n<img src=\"{}\" alt=\"{}\">\n<figcaption>{}", EscapeHtml(f.title),
+                       EscapeHtml(f.file), EscapeHtml(f.title), EscapeHtml(f.caption));
+  for (std::size_t i = 0; i < f.commands.size(); ++i) {
+    *html += fmt::format("<br>Made by <code>{}</code>", EscapeHtml(f.commands[i]));
+    if (i < f.sources.size()) *html += fmt::format(" into <code>{}</code>", EscapeHtml(f.sources[i]));
+  }
+  *html += "</figcaption>\n</figure>\n";
 }
 
 std::string FolderName(const fs::path& dir) {
@@ -179,29 +329,60 @@ ReportInput ReadReportInput(const fs::path& dir, const ReportOptions& options) {
   return input;
 }
 
-std::string RenderHtmlReport(const std::vector<ReportInput>& inputs,
-                             const ReportOptions& options) {
+std::string RenderHtmlReport(const std::vector<ReportInput>& inputs, const ReportOptions& options,
+                             const PlotResult& plots) {
   std::string html;
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += "<title>otsv report</title>\n<style>";
   html += kStyle;
   html += "</style>\n</head>\n<body>\n<h1>otsv report</h1>\n";
-  html += fmt::format("<p class=\"note\">{} result folder{}</p>\n", inputs.size(),
-                      inputs.size() == 1 ? "" : "s");
-  if (inputs.size() > 1) {
-    html += "<nav><ul>\n";
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      html += fmt::format("<li><a href=\"#result-{}\">{}</a></li>\n", i + 1,
-                          EscapeHtml(inputs[i].name));
-    }
-    html += "</ul></nav>\n";
+  html += fmt::format("<p class=\"note\">{} result folder{}, {} figure{}</p>\n", inputs.size(),
+                      inputs.size() == 1 ? "" : "s", plots.figures.size(), plots.figures.size() == 1 ? "" : "s");
+  for (const std::string& w : plots.warnings) {
+    html += fmt::format("<p class=\"warning\">{}</p>\n", EscapeHtml(w));
   }
+  std::vector<EvalKind> kinds(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) kinds[i] = DetectKind(inputs[i]);
+  std::vector<EvalKind> present;
+  for (EvalKind k : AllKinds()) {
+    if (std::find(kinds.begin(), kinds.end(), k) != kinds.end()) present.push_back(k);
+  }
+  html += "<nav><ul>\n";
+  for (EvalKind k : present) {
+    html += fmt::format("<li><a href=\"#kind-{}\">{}</a></li>\n", ToString(k), EscapeHtml(KindTitle(k)));
+  }
+  html += "<li>Result folders<ul>\n";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    html += fmt::format("<li><a href=\"#result-{}\">{}</a></li>\n", i + 1, EscapeHtml(inputs[i].name));
+  }
+  html += "</ul></li>\n</ul></nav>\n";
+
+  for (EvalKind k : present) {
+    html += fmt::format("<section id=\"kind-{}\">\n<h2>{}</h2>\n", ToString(k), EscapeHtml(KindTitle(k)));
+    std::vector<const ReportInput*> of_kind;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      if (kinds[i] == k) of_kind.push_back(&inputs[i]);
+    }
+    AppendHeadlineTable(k, of_kind, &html);
+    html += "<div class=\"figures\">\n";
+    for (const Figure& f : plots.figures) {
+      if (f.kind == k) AppendFigure(f, &html);
+    }
+    html += "</div>\n";
+    html += "<p class=\"note\">Folders:";
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      if (kinds[i] == k) html += fmt::format(" <a href=\"#result-{}\">{}</a>", i + 1, EscapeHtml(inputs[i].name));
+    }
+    html += "</p>\n</section>\n";
+  }
+
+  html += "<h2>Result folders</h2>\n";
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const ReportInput& input = inputs[i];
     html += fmt::format("<section id=\"result-{}\">\n<h2>{}</h2>\n", i + 1,
                         EscapeHtml(input.name));
-    html += fmt::format("<p class=\"path\">{}</p>\n", EscapeHtml(input.dir.string()));
+    html += fmt::format("<p class=\"path\">{} ({})</p>\n", EscapeHtml(input.dir.string()), ToString(kinds[i]));
     AppendKeyValueTable("Metrics", input.summary.metrics, options.digits, &html);
     AppendKeyValueTable("Timing", input.summary.timing, options.digits, &html);
     AppendKeyValueTable("Config", input.summary.config, options.digits, &html);
@@ -213,10 +394,10 @@ std::string RenderHtmlReport(const std::vector<ReportInput>& inputs,
 }
 
 fs::path WriteHtmlReport(const std::vector<ReportInput>& inputs, const fs::path& out_dir,
-                         const ReportOptions& options) {
+                         const ReportOptions& options, const PlotResult& plots) {
   eval::EnsureOutputDir(out_dir);
   const fs::path path = out_dir / "index.html";
-  WriteFileAtomic(path, RenderHtmlReport(inputs, options));
+  WriteFileAtomic(path, RenderHtmlReport(inputs, options, plots));
   return path;
 }
 

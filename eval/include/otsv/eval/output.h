@@ -45,7 +45,13 @@ struct Summary {
 // Creates `out_dir` (and parents) when needed; throws InputError naming it on failure.
 void EnsureOutputDir(const std::filesystem::path& out_dir);
 
-// Writes out_dir/summary.json atomically.
+// The command line of this process ("otsv eval pathfollow --sim lab ..."), set once by the
+// CLI's main(); WriteSummary records it as config.command, so that a report's figure can say
+// which command made its data. Empty (the default, e.g. in tests): not recorded.
+void SetCommandLine(int argc, const char* const* argv);
+const std::string& CommandLine();
+
+// Writes out_dir/summary.json atomically (adding config.command, see SetCommandLine).
 void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary);
 
 // Reads a summary.json back; throws InputError naming the file and the missing field.

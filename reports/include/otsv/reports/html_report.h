@@ -1,8 +1,11 @@
 #pragma once
 
 // `otsv report`: one static, offline-readable HTML page (inline CSS, no scripts, no external
-// resources) over one or more eval/bench output folders. Per folder: its metrics, timing and
-// config from summary.json as tables, and each *.csv in it as a table.
+// resources; figures are PNG files next to it) over one or more eval/bench output folders.
+// First a section per eval kind found in the inputs (otsv/reports/plots.h): its headline
+// table (Table 3.1 ours beside the dissertation's, KLT survival ours beside OpenCV's, ...)
+// and its figures, each with the command and data that made it. Then per folder: its
+// metrics, timing and config from summary.json as tables, and each *.csv in it as a table.
 
 #include <cstddef>
 #include <filesystem>
@@ -11,6 +14,7 @@
 #include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/reports/plots.h"
 
 namespace otsv::reports {
 
@@ -43,14 +47,16 @@ struct ReportOptions {
 ReportInput ReadReportInput(const std::filesystem::path& dir,
                             const ReportOptions& options = {});
 
-// The whole page as one string. All text from the inputs is HTML-escaped.
+// The whole page as one string. All text from the inputs is HTML-escaped. `plots` gives the
+// figures (paths relative to the page) and warnings to show; empty: tables only.
 std::string RenderHtmlReport(const std::vector<ReportInput>& inputs,
-                             const ReportOptions& options = {});
+                             const ReportOptions& options = {}, const PlotResult& plots = {});
 
 // Creates `out_dir` when needed and writes `out_dir`/index.html atomically; returns its path.
 std::filesystem::path WriteHtmlReport(const std::vector<ReportInput>& inputs,
                                       const std::filesystem::path& out_dir,
-                                      const ReportOptions& options = {});
+                                      const ReportOptions& options = {},
+                                      const PlotResult& plots = {});
 
 // Escapes &, <, >, " and ' for HTML text and attribute values.
 std::string EscapeHtml(std::string_view text);

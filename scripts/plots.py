@@ -1,0 +1,508 @@
+#!/usr/bin/env python3
+"""Figures of `otsv report`, drawn with matplotlib (Debian's python3-matplotlib).
+
+    scripts/plots.py --out REPORT_DIR --input KIND DIR [--input KIND DIR ...]
+
+KIND is the eval kind `otsv report` detected for the result folder DIR (klt_bench,
+pathfollow_sim, pathfollow_grief, doors, person, other). Writes REPORT_DIR/figures/*.png
+and REPORT_DIR/figures.json = {"figures": [{"kind", "file", "title", "caption",
+"command", "sources"}], "warnings": [...]}, which `otsv report` embeds in the page.
+
+Exit status: 0 done; 3 matplotlib is not installed (nothing written; the report says the
+plots were skipped); 1 any other failure (one "plots.py: error: ..." line).
+
+Each figure names the command and the data that made it: the summary's config.command
+when the eval recorded it, else the config's key=value pairs.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+
+# Table 3.1 of the dissertation (accuracy / repeatability / max error, metres) for the
+# scenarios whose table_3_1.csv came without the reference columns.
+TABLE_3_1 = {
+    ("lab", "combination"): (0.14, 0.08, 0.23), ("lab", "vision_only"): (0.30, 0.18, 0.45),
+    ("parking", "combination"): (0.60, 0.55, 1.20), ("parking", "vision_only"): (0.77, 0.74, 1.20),
+    ("rough", "combination"): (1.47, 0.66, 1.76), ("rough", "vision_only"): (3.87, 1.85, 5.68),
+}
+VARIANT_COLORS = {"combination": "tab:blue", "vision_only": "tab:orange", "teach": "black"}
+TRACKER_STYLE = {  # (colour, line style) of the KLT benchmark's trackers
+    "ours": ("tab:blue", "-"), "opencv": ("tab:red", "-"), "ours_mean_std": ("tab:green", "--"),
+    "ours_no_gain": ("tab:gray", ":"), "ours_a22_pyramid": ("tab:purple", "--"),
+}
+
+
+class PlotError(Exception):
+    pass
+
+
+def read_csv(path):
+    try:
+        with open(path, newline="") as f:
+            return list(csv.DictReader(f))
+    except OSError as e:
+        raise PlotError(f"{path}: {e.strerror}") from e
+
+
+def num(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
+
+
+def read_summary(folder):
+    path = os.path.join(folder, "summary.json")
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        raise PlotError(f"{path}: {e}") from e
+
+
+def command_text(summary):
+    config = summary.get("config", {})
+    if isinstance(config.get("command"), str):
+        return config["command"]
+    pairs = [f"{k}={v}" for k, v in config.items()
+             if not isinstance(v, (dict, list)) and k != "command"]
+    return "config: " + ", ".join(pairs)
+
+
+class Figures:
+    """Collects the figures and the manifest entries."""
+
+    def __init__(self, out_dir, plt):
+        self.out_dir = out_dir
+        self.fig_dir = os.path.join(out_dir, "figures")
+        os.makedirs(self.fig_dir, exist_ok=True)
+        self.plt = plt
+        self.entries = []
+        self.warnings = []
+
+    def save(self, fig, name, kind, title, caption, sources):
+        rel = f"figures/{name}.png"
+        final = os.path.join(self.out_dir, rel)
+        # Written to a temporary name and renamed, like every other output.
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".png", dir=self.fig_dir)
+        os.close(fd)
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+        self.plt.close(fig)
+        os.replace(tmp, final)
+        self.entries.append({
+            "kind": kind, "file": rel, "title": title, "caption": caption,
+            "command": [command_text(s) for _, s in sources],
+            "sources": [d for d, _ in sources],
+        })
+
+    def warn(self, text):
+        self.warnings.append(text)
+        print(f"plots.py: warning: {text}", file=sys.stderr)
+
+
+def safe_name(text):
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text)
+
+
+# ---- path following in the simulator (Table 3.1, Fig. 3.8/3.11, Fig. 3.17a) ----------
+
+def offsets_of(summary):
+    c = summary.get("config", {})
+    return (float(c.get("start_offset_lateral_m", 0) or 0), float(c.get("start_offset_heading_deg", 0) or 0),
+            float(c.get("start_offset_along_m", 0) or 0))
+
+
+def plot_table_3_1(figs, inputs):
+    """Ours beside the dissertation's Table 3.1: accuracy and repeatability per scenario and variant."""
+    rows, sources = [], []
+    for folder, summary in inputs:
+        if offsets_of(summary) != (0.0, 0.0, 0.0):
+            continue  # the sensitivity runs start off the path on purpose
+        table = read_csv(os.path.join(folder, "table_3_1.csv"))
+        sources.append((folder, summary))
+        for r in table:
+            key = (r.get("scenario", ""), r.get("variant", ""))
+            ref = (num(r.get("dissertation_accuracy_m")), num(r.get("dissertation_repeatability_m")))
+            if math.isnan(ref[0]) and key in TABLE_3_1:
+                ref = TABLE_3_1[key][:2]
+            rows.append((f"{key[0] or os.path.basename(folder)}\n{key[1]}", num(r["accuracy_m"]),
+                         num(r["repeatability_m"]), ref[0], ref[1]))
+    if not rows:
+        return
+    plt = figs.plt
+    fig, axes = plt.subplots(1, 2, figsize=(max(6.0, 1.6 * len(rows) + 2), 3.6))
+    x = range(len(rows))
+    w = 0.38
+    for ax, col, title in ((axes[0], 1, "accuracy (RMS final error), m"), (axes[1], 2, "repeatability (std), m")):
+        ours = [r[col] for r in rows]
+        ref = [r[col + 2] for r in rows]
+        ax.bar([i - w / 2 for i in x], ours, w, label="ours (simulator)", color="tab:blue")
+        ax.bar([i + w / 2 for i in x], [0 if math.isnan(v) else v for v in ref], w,
+               label="dissertation (Table 3.1)", color="tab:gray")
+        for i, v in enumerate(ours):
+            ax.annotate(f"{v:.2f}", (i - w / 2, v), ha="center", va="bottom", fontsize=7)
+        for i, v in enumerate(ref):
+            if not math.isnan(v):
+                ax.annotate(f"{v:.2f}", (i + w / 2, v), ha="center", va="bottom", fontsize=7)
+        ax.set_xticks(list(x))
+        ax.set_xticklabels([r[0] for r in rows], fontsize=8)
+        ax.set_title(title, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+    for ax in axes:
+        ax.set_ylim(0, ax.get_ylim()[1] * 1.08)  # room for the value labels
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, -0.06))
+    figs.save(fig, "pathfollow_table_3_1", "pathfollow_sim", "Table 3.1: ours beside the dissertation",
+              "Accuracy sqrt(mean |x_i - x_gt|^2) and repeatability sqrt(mean |x_i - mu|^2) of the "
+              "final positions (Sec. 3.4.4); grey bars are the dissertation's numbers on the real robot.",
+              sources)
+
+
+def plot_paths(figs, folder, summary):
+    """Taught and replayed paths seen from above (Fig. 3.8 and 3.11, top)."""
+    rows = read_csv(os.path.join(folder, "paths.csv"))
+    runs = {}
+    for r in rows:
+        runs.setdefault((r["variant"], r["run"]), ([], []))
+        runs[(r["variant"], r["run"])][0].append(num(r["x_m"]))
+        runs[(r["variant"], r["run"])][1].append(num(r["y_m"]))
+    if not runs:
+        figs.warn(f"{folder}/paths.csv: no rows; paths not drawn")
+        return
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(6.0, 5.0))
+    labelled = set()
+    for (variant, run), (xs, ys) in sorted(runs.items(), key=lambda kv: kv[0][0] != "teach"):
+        teach = variant == "teach"
+        label = None if variant in labelled else ("taught" if teach else f"replay, {variant}")
+        labelled.add(variant)
+        ax.plot(xs, ys, color=VARIANT_COLORS.get(variant, None), lw=2.2 if teach else 1.0,
+                alpha=1.0 if teach else 0.75, label=label, zorder=3 if teach else 2)
+        if teach:
+            ax.plot(xs[0], ys[0], "o", color="black", ms=6)
+            ax.plot(xs[-1], ys[-1], "s", color="black", ms=6)
+        else:
+            ax.plot(xs[-1], ys[-1], "x", color=VARIANT_COLORS.get(variant, "k"), ms=6)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    scenario = summary.get("config", {}).get("scenario", os.path.basename(folder))
+    ax.set_title(f"{scenario}: taught and replayed paths from above", fontsize=10)
+    figs.save(fig, f"pathfollow_paths_{safe_name(os.path.basename(os.path.normpath(folder)))}", "pathfollow_sim",
+              f"Paths from above, {scenario}",
+              "Ground-truth positions of the teach run (black; circle: start, square: end) and of every "
+              "replay (x: where it stopped), as in Fig. 3.8 and 3.11 (top).", [(folder, summary)])
+
+
+def plot_error_vs_distance(figs, folder, summary):
+    """Distance to the taught path against distance travelled (Fig. 3.8 and 3.11, bottom)."""
+    rows = read_csv(os.path.join(folder, "error_vs_distance.csv"))
+    runs = {}
+    for r in rows:
+        runs.setdefault((r["variant"], r["run"]), ([], []))
+        runs[(r["variant"], r["run"])][0].append(num(r["distance_m"]))
+        runs[(r["variant"], r["run"])][1].append(num(r["path_error_m"]))
+    if not runs:
+        figs.warn(f"{folder}/error_vs_distance.csv: no rows; error against distance not drawn")
+        return
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(6.5, 3.2))
+    labelled = set()
+    for (variant, run), (d, e) in sorted(runs.items()):
+        ax.plot(d, e, color=VARIANT_COLORS.get(variant), lw=1.0, alpha=0.8,
+                label=None if variant in labelled else variant)
+        labelled.add(variant)
+    ax.set_xlabel("distance travelled (m)")
+    ax.set_ylabel("distance to taught path (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    scenario = summary.get("config", {}).get("scenario", os.path.basename(folder))
+    ax.set_title(f"{scenario}: error against distance", fontsize=10)
+    figs.save(fig, f"pathfollow_error_{safe_name(os.path.basename(os.path.normpath(folder)))}", "pathfollow_sim",
+              f"Error against distance, {scenario}",
+              "Each replay's distance to the taught path every 0.5 m travelled (Fig. 3.8 and 3.11, bottom).",
+              [(folder, summary)])
+
+
+def plot_sensitivity(figs, inputs):
+    """Fig. 3.17a: distance to the path from lateral start offsets, when several offsets ran."""
+    by_scenario = {}
+    for folder, summary in inputs:
+        by_scenario.setdefault(summary.get("config", {}).get("scenario", ""), []).append((folder, summary))
+    for scenario, group in sorted(by_scenario.items()):
+        offsets = {offsets_of(s) for _, s in group}
+        if len(offsets) < 2:
+            continue
+        plt = figs.plt
+        fig, ax = plt.subplots(figsize=(6.5, 3.4))
+        cmap = plt.get_cmap("viridis")
+        group.sort(key=lambda fs: offsets_of(fs[1]))
+        for i, (folder, summary) in enumerate(group):
+            lateral, heading, along = offsets_of(summary)
+            runs = {}
+            for r in read_csv(os.path.join(folder, "error_vs_distance.csv")):
+                runs.setdefault((r["variant"], r["run"]), ([], []))
+                runs[(r["variant"], r["run"])][0].append(num(r["distance_m"]))
+                runs[(r["variant"], r["run"])][1].append(num(r["path_error_m"]))
+            color = cmap(i / max(1, len(group) - 1))
+            label = f"{lateral:g} m, {heading:g} deg" + (f", {along:g} m ahead" if along else "")
+            for k, (_, (d, e)) in enumerate(sorted(runs.items())):
+                ax.plot(d, e, color=color, lw=1.2, label=label if k == 0 else None)
+        ax.set_xlabel("distance travelled (m)")
+        ax.set_ylabel("distance to taught path (m)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, title="start offset, heading", title_fontsize=8)
+        ax.set_title(f"{scenario}: sensitivity to the initial location (Fig. 3.17a)", fontsize=10)
+        figs.save(fig, f"pathfollow_sensitivity_{safe_name(scenario)}", "pathfollow_sim",
+                  f"Initial-offset sensitivity, {scenario}",
+                  "Replays started off the taught start by a lateral offset, heading turned back "
+                  "towards the path (scripts/pathfollow_sensitivity); the dissertation halves the "
+                  "error after about 20 m.", group)
+
+
+# ---- GRIEF turn direction --------------------------------------------------------------
+
+def plot_grief(figs, folder, summary):
+    rows = read_csv(os.path.join(folder, "grief_sets.csv"))
+    sets = sorted({r["set"] for r in rows}, key=lambda s: (s == "all", s))
+    methods = []
+    for r in rows:
+        if r["method"] not in methods:
+            methods.append(r["method"])
+    if not rows:
+        figs.warn(f"{folder}/grief_sets.csv: no rows; GRIEF figure not drawn")
+        return
+    value = {(r["set"], r["method"]): r for r in rows}
+    plt = figs.plt
+    fig, axes = plt.subplots(1, 2, figsize=(max(7.0, 1.5 * len(sets) + 4), 3.6))
+    w = 0.8 / max(1, len(methods))
+    for ax, col, title in ((axes[0], "turn_direction_accuracy", "turn direction accuracy"),
+                           (axes[1], "dont_turn_share", "share of still pairs: don't turn")):
+        for mi, m in enumerate(methods):
+            ys = [num(value.get((s, m), {}).get(col)) for s in sets]
+            label = m + (" (baseline)" if m == "histogram" else "")
+            ax.bar([i + (mi - (len(methods) - 1) / 2) * w for i in range(len(sets))],
+                   [0 if math.isnan(y) else y for y in ys], w, label=label,
+                   hatch="//" if m == "histogram" else None)
+        ax.set_xticks(range(len(sets)))
+        ax.set_xticklabels(sets, fontsize=7, rotation=15)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(title, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=7)
+    figs.save(fig, f"grief_turn_{safe_name(os.path.basename(os.path.normpath(folder)))}", "pathfollow_grief",
+              "GRIEF: funnel-lane turn direction beside the baseline",
+              "Share of place pairs with a known turn whose funnel-lane decision turns the right way, per "
+              "set and correspondence method; 'histogram' is the SIFT histogram-voting baseline.",
+              [(folder, summary)])
+
+
+# ---- KLT benchmark ---------------------------------------------------------------------
+
+def plot_klt(figs, folder, summary):
+    rows = read_csv(os.path.join(folder, "conditions.csv"))
+    curves, others = {}, {}
+    for r in rows:
+        if r["gain"] != "ramp" and num(r["bias"]) == 0:
+            curves.setdefault(r["tracker"], []).append((num(r["gain"]), num(r["survival"])))
+        else:
+            label = ("vignetting ramp" if r["gain"] == "ramp"
+                     else f"a = {num(r['gain']):g}, b = {num(r['bias']):+g}")
+            key = (math.inf if r["gain"] == "ramp" else num(r["gain"]), num(r["bias"]), label)
+            others.setdefault(key, {})[r["tracker"]] = num(r["survival"])
+    if not curves:
+        figs.warn(f"{folder}/conditions.csv: no bias-0 rows; KLT figure not drawn")
+        return
+    plt = figs.plt
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.6), gridspec_kw={"width_ratios": [3, 2]})
+    ax = axes[0]
+    for tracker, pts in curves.items():
+        pts.sort()
+        color, style = TRACKER_STYLE.get(tracker, (None, "-"))
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], style, marker="o", ms=3.5, color=color,
+                lw=2.0 if tracker in ("ours", "opencv") else 1.0, label=tracker)
+    ax.set_xscale("log")
+    gains = sorted({p[0] for pts in curves.values() for p in pts})
+    ax.set_xticks(gains)
+    ax.set_xticklabels([f"{g:g}" for g in gains])
+    ax.minorticks_off()
+    ax.set_xlabel("brightness gain a (J' = a J)")
+    ax.set_ylabel("survival within 1 px")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("survival against brightness gain", fontsize=10)
+    ax = axes[1]
+    conds = sorted(others)
+    trackers = [t for t in curves if t in ("ours", "opencv", "ours_mean_std")]
+    w = 0.8 / max(1, len(trackers))
+    for ti, t in enumerate(trackers):
+        ax.barh([i + (ti - (len(trackers) - 1) / 2) * w for i in range(len(conds))],
+                [others[c].get(t, 0) for c in conds], w, label=t, color=TRACKER_STYLE.get(t, (None,))[0])
+    ax.set_yticks(range(len(conds)))
+    ax.set_yticklabels([c[2] for c in conds], fontsize=7)
+    ax.invert_yaxis()
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_xlim(0, 1.02)
+    ax.set_xlabel("survival within 1 px")
+    ax.set_title("with a bias, and the vignetting ramp", fontsize=10)
+    ax.grid(axis="x", alpha=0.3)
+    source = summary.get("config", {}).get("source", "")
+    figs.save(fig, f"klt_survival_{safe_name(os.path.basename(os.path.normpath(folder)))}", "klt_bench",
+              f"KLT survival, ours against OpenCV ({source} images)",
+              "Fraction of features reported tracked and within 1 px of the known position after a known "
+              "warp and brightness change (Sec. 3.2, App. A); OpenCV is cv::calcOpticalFlowPyrLK with "
+              "the same window and pyramid.", [(folder, summary)])
+
+
+# ---- door detection (issue 5) ----------------------------------------------------------
+# Extension point: the door eval's files are read by their column names as issue 5 lists
+# them (roc_<method>.csv: detection rate against false positives per image; convergence.csv:
+# score against iteration). Columns are matched loosely until that eval lands; a file whose
+# columns are not recognised is named in a warning and left to the tables.
+
+def pick(columns, *needles):
+    for needle in needles:
+        for c in columns:
+            if needle in c.lower():
+                return c
+    return None
+
+
+def plot_doors(figs, folder, summary):
+    rocs = sorted(f for f in os.listdir(folder) if f.startswith("roc_") and f.endswith(".csv"))
+    if rocs:
+        plt = figs.plt
+        fig, ax = plt.subplots(figsize=(6.0, 4.0))
+        drawn = 0
+        for name in rocs:
+            rows = read_csv(os.path.join(folder, name))
+            if not rows:
+                continue
+            x = pick(rows[0].keys(), "fp_per_image", "false_positives_per_image", "fppi", "fpr", "fp")
+            y = pick(rows[0].keys(), "detection_rate", "tpr", "recall")
+            if x is None or y is None:
+                figs.warn(f"{folder}/{name}: no false-positive or detection-rate column; not drawn")
+                continue
+            pts = sorted((num(r[x]), num(r[y])) for r in rows)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.5, label=name[4:-4])
+            drawn += 1
+        if drawn:
+            ax.set_xlabel("false positives per image")
+            ax.set_ylabel("detection rate")
+            ax.set_ylim(0, 1.02)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+            figs.save(fig, f"doors_roc_{safe_name(os.path.basename(os.path.normpath(folder)))}", "doors",
+                      "Door detection ROC curves (Fig. 5.18-5.23)",
+                      "Detection rate against false positives per image as the score threshold moves.",
+                      [(folder, summary)])
+        else:
+            figs.plt.close(fig)
+    conv = os.path.join(folder, "convergence.csv")
+    if os.path.exists(conv):
+        rows = read_csv(conv)
+        it = pick(rows[0].keys(), "iteration") if rows else None
+        if it is None:
+            figs.warn(f"{conv}: no iteration column; convergence not drawn")
+            return
+        series = [c for c in rows[0].keys() if c != it and not math.isnan(num(rows[0][c]))]
+        label_col = pick(rows[0].keys(), "method", "curve")
+        plt = figs.plt
+        fig, ax = plt.subplots(figsize=(6.0, 3.6))
+        groups = {}
+        for r in rows:
+            groups.setdefault(r[label_col] if label_col else "", []).append(r)
+        for g, grows in groups.items():
+            for c in series:
+                ax.plot([num(r[it]) for r in grows], [num(r[c]) for r in grows], lw=1.2,
+                        label=f"{g} {c}".strip())
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("score")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        figs.save(fig, f"doors_convergence_{safe_name(os.path.basename(os.path.normpath(folder)))}", "doors",
+                  "Door detection convergence (Fig. 5.14)", "Score against iteration, averaged over images.",
+                  [(folder, summary)])
+
+
+# ---- person following (issue 6) --------------------------------------------------------
+# Extension point: until the person eval lands, its OTB-style metrics are drawn from
+# summary.json's keys precision_20px_<tracker> and success_auc_<tracker> (issue 6);
+# precision and success curves can be added here once their CSV is fixed.
+
+def plot_person(figs, folder, summary):
+    metrics = summary.get("metrics", {})
+    trackers = sorted({k[len("precision_20px_"):] for k in metrics if k.startswith("precision_20px_")} |
+                      {k[len("success_auc_"):] for k in metrics if k.startswith("success_auc_")})
+    if not trackers:
+        return
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.0 * len(trackers) + 2), 3.4))
+    w = 0.38
+    for k, (prefix, label) in enumerate((("precision_20px_", "precision at 20 px"), ("success_auc_", "success AUC"))):
+        ys = [num(metrics.get(prefix + t)) for t in trackers]
+        ax.bar([i + (k - 0.5) * w for i in range(len(trackers))], [0 if math.isnan(y) else y for y in ys], w,
+               label=label)
+    ax.set_xticks(range(len(trackers)))
+    ax.set_xticklabels(trackers, fontsize=8)
+    ax.set_ylim(0, 1.02)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    figs.save(fig, f"person_otb_{safe_name(os.path.basename(os.path.normpath(folder)))}", "person",
+              "Person tracking: OTB precision and success", "Precision at 20 px and success AUC per tracker.",
+              [(folder, summary)])
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description="Figures of otsv report (matplotlib).")
+    parser.add_argument("--out", required=True, help="report folder; figures go to OUT/figures")
+    parser.add_argument("--input", nargs=2, action="append", default=[], metavar=("KIND", "DIR"),
+                        help="an eval kind and its result folder")
+    args = parser.parse_args(argv)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        print(f"plots.py: matplotlib is not installed ({e}); install python3-matplotlib (scripts/setup)",
+              file=sys.stderr)
+        return 3
+    plt.rcParams.update({"figure.dpi": 110, "font.size": 9})
+    try:
+        figs = Figures(args.out, plt)
+        by_kind = {}
+        for kind, folder in args.input:
+            by_kind.setdefault(kind, []).append((folder, read_summary(folder)))
+        sim = by_kind.get("pathfollow_sim", [])
+        if sim:
+            plot_table_3_1(figs, sim)
+            for folder, summary in sim:
+                plot_paths(figs, folder, summary)
+                plot_error_vs_distance(figs, folder, summary)
+            plot_sensitivity(figs, sim)
+        single = {"pathfollow_grief": plot_grief, "klt_bench": plot_klt, "doors": plot_doors, "person": plot_person}
+        for kind, fn in single.items():
+            for folder, summary in by_kind.get(kind, []):
+                fn(figs, folder, summary)
+        manifest = {"figures": figs.entries, "warnings": figs.warnings}
+        fd, tmp = tempfile.mkstemp(prefix=".figures.", suffix=".json", dir=args.out)
+        with os.fdopen(fd, "w") as f:
+            json.dump(manifest, f, indent=1)
+        os.replace(tmp, os.path.join(args.out, "figures.json"))
+    except (PlotError, KeyError, ValueError, OSError) as e:
+        detail = f"missing column {e}" if isinstance(e, KeyError) else str(e)
+        print(f"plots.py: error: {detail}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

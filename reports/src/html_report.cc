@@ -37,7 +37,8 @@ table.kv td:first-child { font-family: ui-monospace, monospace; }
 nav ul { padding-left: 1.2em; }
 .warning { background: #fff4e5; border-left: 4px solid #f0a020; padding: 0.4em 0.8em; }
 .figures { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
-figure { margin: 0.5em 0 1em 0; max-width: 100%; flex: 0 1 auto; width: 640px; }
+figure { margin: 0.5em 0 1em 0; max-width: 100%; flex: 0 1 auto; }
+figure figcaption { max-width: 46em; }
 figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
 figcaption { font-size: 0.9em; color: #444; max-width: 60em; }
 figcaption code { font-size: 0.95em; background: #f5f5f5; padding: 0 0.2em; word-break: break-all; }

@@ -9,6 +9,7 @@
 #include "otsv/datasets/data_root.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::cli {
 namespace {
@@ -18,6 +19,7 @@ struct BenchKltArgs {
   std::string out_dir;
   std::string data_root;  // empty: OTSV_DATA, else ../shared/data
   std::string images_dir;
+  std::string shard;
   bool synthetic = false;
   bool quiet = false;
 };
@@ -28,6 +30,7 @@ int RunBenchKlt(const BenchKltArgs& args) {
   options.use_data = !args.synthetic;
   options.images_dir = args.images_dir;
   options.progress = args.quiet ? nullptr : &std::cerr;
+  if (!args.shard.empty()) options.shard = ParseShardOption(args.shard);
   std::string error;
   if (!options.Check(&error)) throw UsageError(error);
 
@@ -77,6 +80,9 @@ void AddBenchKlt(CLI::App* bench, CommandTable* table) {
   klt->add_option("--timing-frames", o.timing_frames, "Repeats of the per-frame timing loop")
       ->capture_default_str();
   klt->add_option("--seed", o.seed, "Seed of the random warps")->capture_default_str();
+  klt->add_option("--shard", args->shard,
+                  "K/N: only the K-th of N contiguous blocks of the images; combine with otsv eval merge")
+      ->type_name("K/N");
   klt->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(klt, [args] { return RunBenchKlt(*args); });
 }

@@ -12,6 +12,10 @@
 #include <stdexcept>
 #include <string>
 
+namespace otsv::eval {
+struct Shard;
+}  // namespace otsv::eval
+
 namespace otsv::cli {
 
 // A bad option value that CLI11 cannot see (an Options::Check that fails). main() turns it
@@ -42,6 +46,9 @@ void AddReportCommand(CLI::App* app, CommandTable* table);
 void AddVersionCommand(CLI::App* app, CommandTable* table);
 void AddSimDoorsDbCommand(CLI::App* sim, CommandTable* table);
 void AddSimPersonCommand(CLI::App* sim, CommandTable* table);
+void AddEvalMergeCommand(CLI::App* eval, CommandTable* table);
+// --shard K/N of the evals and benches; a bad value is a UsageError (merge_command.cc).
+eval::Shard ParseShardOption(const std::string& text);
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

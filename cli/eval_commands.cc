@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "otsv/eval/pathfollow.h"
 #include "otsv/eval/pathfollow_grief.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::cli {
 namespace {
@@ -25,6 +26,7 @@ struct PathfollowArgs {
   std::string out_dir;
   std::string variants = "combination,vision_only";
   std::string klt_gain_model = "dissertation";
+  std::string shard;
   bool quiet = false;
 };
 
@@ -51,6 +53,7 @@ int RunPathfollow(const PathfollowArgs& args) {
   if (modes != 1) {
     throw UsageError("eval pathfollow: give exactly one of --sim SCENARIO, --runs DIR and --grief DIR");
   }
+  if (!args.shard.empty() && args.scenario.empty()) throw UsageError("--shard: only with --sim");
   if (!args.grief_dir.empty()) {
     eval::GriefTurnOptions o;
     o.grief_path = args.grief_dir;
@@ -83,6 +86,7 @@ int RunPathfollow(const PathfollowArgs& args) {
       throw UsageError("--klt-gain-model: '" + args.klt_gain_model + "' unknown (dissertation, none, mean_std)");
     }
     o.progress = args.quiet ? nullptr : &std::cerr;
+    if (!args.shard.empty()) o.shard = ParseShardOption(args.shard);
     std::string error;
     if (!o.Check(&error)) throw UsageError(error);
     result = eval::RunPathfollowSim(o, args.out_dir);
@@ -153,8 +157,12 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--min-progress", args->sim.replay.min_progress,
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();
+  pf->add_option("--shard", args->shard,
+                 "K/N: only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")
+      ->type_name("K/N");
   pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(pf, [args] { return RunPathfollow(*args); });
+  AddEvalMergeCommand(eval, table);
 }
 
 }  // namespace otsv::cli

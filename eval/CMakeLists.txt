@@ -1,7 +1,7 @@
 # Evals and benches: one Run<Eval>(options) -> result each, called by the otsv CLI.
 otsv_add_library(eval
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include"
-  SOURCES src/output.cc src/klt_bench.cc src/pathfollow.cc src/pathfollow_grief.cc
+  SOURCES src/output.cc src/klt_bench.cc src/pathfollow.cc src/pathfollow_grief.cc src/merge.cc
   DEPS otsv::base otsv::klt otsv::image otsv::datasets otsv::pathfollow otsv::sim
        nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt opencv_video opencv_imgproc opencv_features2d Threads::Threads

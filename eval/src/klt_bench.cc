@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <random>
 
+#include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/datasets/image_files.h"
@@ -229,6 +231,80 @@ klt::TrackerOptions OursOptions(const KltBenchOptions& o, klt::GainModel model) 
 
 const cv::TermCriteria kCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
 
+// The metrics and tables of a run from its tallies (per condition and tracker) and the
+// per-image rows; shared by RunKltBench and MergeKltBenchShards so that both write the
+// same numbers.
+KltBenchResult Summarise(const std::vector<Condition>& conditions,
+                         const std::vector<std::map<TrackerKind, Tally>>& tallies,
+                         const std::vector<std::vector<std::string>>& image_rows, nlohmann::json timing,
+                         nlohmann::json config) {
+  KltBenchResult out;
+  std::map<TrackerKind, Tally> all_conditions;  // only its end-point errors are reported
+  for (const auto& by_tracker : tallies) {
+    for (const auto& [kind, t] : by_tracker) {
+      auto& all = all_conditions[kind].epe_tracked;
+      all.insert(all.end(), t.epe_tracked.begin(), t.epe_tracked.end());
+    }
+  }
+  nlohmann::json& m = out.summary.metrics;
+  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+    for (TrackerKind kind : kTrackers) {
+      m["survival_" + TrackerName(kind) + "_" + conditions[ci].name] = tallies[ci].at(kind).Survival();
+    }
+  }
+  for (TrackerKind kind : kTrackers) {
+    m["median_epe_" + TrackerName(kind) + "_px"] = Median(all_conditions[kind].epe_tracked);
+  }
+  out.summary.timing = std::move(timing);
+  out.summary.config = std::move(config);
+
+  const std::vector<std::string> reasons = {"off_by_more_than_1px", "lost", "out_of_image",
+                                            "small_eigenvalue", "no_convergence", "high_residue"};
+  std::vector<std::string> header = {"condition", "gain", "bias", "tracker", "features",
+                                     "tracked", "within_1px", "survival", "median_epe_px",
+                                     "mean_epe_px"};
+  for (const auto& r : reasons) header.push_back("n_" + r);
+  out.per_condition = CsvTable(header);
+  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+    const Condition& c = conditions[ci];
+    for (TrackerKind kind : kTrackers) {
+      const Tally& t = tallies[ci].at(kind);
+      std::vector<std::string> row = {c.name, c.vignette ? "ramp" : FormatNumber(c.gain),
+                                      c.vignette ? "0" : FormatNumber(c.bias), TrackerName(kind),
+                                      std::to_string(t.features), std::to_string(t.tracked),
+                                      std::to_string(t.within_1px), FormatNumber(t.Survival()),
+                                      FormatNumber(Median(t.epe_tracked)),
+                                      FormatNumber(Mean(t.epe_tracked))};
+      for (const auto& r : reasons) {
+        const auto it = t.lost.find(r);
+        row.push_back(std::to_string(it == t.lost.end() ? 0 : it->second));
+      }
+      out.per_condition.AddRow(std::move(row));
+    }
+  }
+  out.per_image = CsvTable({"image", "tracker", "features", "survival_gain_1_0",
+                            "survival_gain_0_6"});
+  for (const auto& row : image_rows) out.per_image.AddRow(row);
+  return out;
+}
+
+
+nlohmann::json TalliesToJson(const std::vector<Condition>& conditions,
+                             const std::vector<std::map<TrackerKind, Tally>>& tallies,
+                             const std::vector<std::vector<std::string>>& image_rows) {
+  nlohmann::json j = {{"conditions", nlohmann::json::object()}, {"image_rows", image_rows}};
+  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+    nlohmann::json& c = j["conditions"][conditions[ci].name];
+    for (const auto& [kind, t] : tallies[ci]) {
+      // Floats go through double exactly and come back exactly: the merge sees the same
+      // end-point errors, so the same medians and means.
+      c[TrackerName(kind)] = {{"features", t.features}, {"tracked", t.tracked}, {"within_1px", t.within_1px},
+                              {"lost", t.lost}, {"epe_tracked", t.epe_tracked}};
+    }
+  }
+  return j;
+}
+
 }  // namespace
 
 bool KltBenchOptions::Check(std::string* error) const {
@@ -270,10 +346,13 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
   // tallies[condition][tracker], per_image[image][tracker] at gain 1.0 and 0.6 (bias 0).
   std::vector<std::map<TrackerKind, Tally>> tallies(conditions.size());
   std::vector<std::map<TrackerKind, std::pair<Tally, Tally>>> per_image(sources.size());
-  std::map<TrackerKind, Tally> all_conditions;
+  for (auto& by_tracker : tallies) {
+    for (TrackerKind kind : kTrackers) by_tracker[kind];
+  }
 
   std::mt19937 rng(o.seed);
-  Progress progress("klt bench accuracy", sources.size() * static_cast<std::size_t>(o.warps_per_image),
+  const std::size_t first = o.shard.BlockBegin(sources.size()), last = o.shard.BlockEnd(sources.size());
+  Progress progress("klt bench accuracy", (last - first) * static_cast<std::size_t>(o.warps_per_image),
                     o.progress);
   image::Pyramid prev_pyr, next_pyr;
   image::Pyramid prev_a22(image::PyramidKernel::kA22), next_a22(image::PyramidKernel::kA22);
@@ -283,7 +362,18 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
   std::vector<float> cv_err;
 
   for (std::size_t si = 0; si < sources.size(); ++si) {
+    if (si < first || si >= last) {
+      // Another shard's image: draw its warps all the same, so that the next images get
+      // the warps of an unsharded run.
+      for (int wi = 0; wi < o.warps_per_image; ++wi) RandomWarp(rng, size);
+      continue;
+    }
     const cv::Mat& I = sources[si].gray;
+    // A fresh tracker per image: klt::Tracker's scratch windows carry state from one Track
+    // call to the next that can change a result (measured: 2 of 715 features at gain 0.5,
+    // bias -40 on the synthetic images), so without this an image's numbers would depend on
+    // the images before it, and --shard would not reproduce one run.
+    for (auto& [kind, tracker] : ours) tracker = klt::Tracker(tracker.options());
     prev_pyr.Build(I, o.pyramid_levels);
     prev_a22.Build(I, o.pyramid_levels);
     const std::vector<klt::SelectedFeature> selected = klt::SelectFeatures(I, sel);
@@ -314,16 +404,14 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
           Tally& t = tallies[ci][kind];
           auto record = [&](std::size_t k, bool ok, cv::Point2f got, std::string_view why) {
             const float epe = static_cast<float>(cv::norm(got - truth[k]));
-            for (Tally* x : {&t, &all_conditions[kind]}) {
-              ++x->features;
-              if (ok) {
-                ++x->tracked;
-                x->epe_tracked.push_back(epe);
-                if (epe <= 1.0f) ++x->within_1px;
-                else ++x->lost["off_by_more_than_1px"];
-              } else {
-                ++x->lost[std::string(why)];
-              }
+            ++t.features;
+            if (ok) {
+              ++t.tracked;
+              t.epe_tracked.push_back(epe);
+              if (epe <= 1.0f) ++t.within_1px;
+              else ++t.lost["off_by_more_than_1px"];
+            } else {
+              ++t.lost[std::string(why)];
             }
             const Condition& c = conditions[ci];
             if (c.bias == 0 && !c.vignette && (c.gain == 1.0 || c.gain == 0.6)) {
@@ -387,29 +475,19 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
   }
   cv::setNumThreads(saved_threads);
 
-  KltBenchResult out;
-  nlohmann::json& m = out.summary.metrics;
-  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
-    for (TrackerKind kind : kTrackers) {
-      m["survival_" + TrackerName(kind) + "_" + conditions[ci].name] = tallies[ci][kind].Survival();
-    }
-  }
-  for (TrackerKind kind : kTrackers) {
-    m["median_epe_" + TrackerName(kind) + "_px"] = Median(all_conditions[kind].epe_tracked);
-  }
   const double med_ours = Median(us_ours), med_cv = Median(us_cv);
-  out.summary.timing = {{"us_per_frame_ours", med_ours},
-                        {"us_per_frame_opencv", med_cv},
-                        {"ratio_ours_over_opencv", med_ours / med_cv},
-                        {"mean_us_per_frame_ours", Mean(us_ours)},
-                        {"mean_us_per_frame_opencv", Mean(us_cv)},
-                        {"timing_frames", o.timing_frames},
-                        {"timing_features", static_cast<int>(pts.size())},
-                        {"timing_size", fmt::format("{}x{}", o.width, o.height)},
-                        {"threads", 1}};
+  nlohmann::json timing = {{"us_per_frame_ours", med_ours},
+                           {"us_per_frame_opencv", med_cv},
+                           {"ratio_ours_over_opencv", med_ours / med_cv},
+                           {"mean_us_per_frame_ours", Mean(us_ours)},
+                           {"mean_us_per_frame_opencv", Mean(us_cv)},
+                           {"timing_frames", o.timing_frames},
+                           {"timing_features", static_cast<int>(pts.size())},
+                           {"timing_size", fmt::format("{}x{}", o.width, o.height)},
+                           {"threads", 1}};
   nlohmann::json names = nlohmann::json::array();
   for (const auto& s : sources) names.push_back(s.name);
-  out.summary.config = {
+  nlohmann::json config = {
       {"source", source_kind},
       {"data_root", o.data_root.string()},
       {"images_dir", o.images_dir.string()},
@@ -430,40 +508,18 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
         {"vignette", "J' = J (1 - 0.5 r^2)(0.7 + 0.6 x / width), r = radius / corner radius"},
         {"median_epe", "median end-point error of the features reported tracked, all conditions"},
         {"us_per_frame", "median wall time of one frame: both pyramids + tracking, one core"}}}};
+  if (!o.shard.All()) config["shard"] = o.shard.ToString();
 
-  const std::vector<std::string> reasons = {"off_by_more_than_1px", "lost", "out_of_image",
-                                            "small_eigenvalue", "no_convergence", "high_residue"};
-  std::vector<std::string> header = {"condition", "gain", "bias", "tracker", "features",
-                                     "tracked", "within_1px", "survival", "median_epe_px",
-                                     "mean_epe_px"};
-  for (const auto& r : reasons) header.push_back("n_" + r);
-  out.per_condition = CsvTable(header);
-  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
-    const Condition& c = conditions[ci];
-    for (TrackerKind kind : kTrackers) {
-      const Tally& t = tallies[ci][kind];
-      std::vector<std::string> row = {c.name, c.vignette ? "ramp" : FormatNumber(c.gain),
-                                      c.vignette ? "0" : FormatNumber(c.bias), TrackerName(kind),
-                                      std::to_string(t.features), std::to_string(t.tracked),
-                                      std::to_string(t.within_1px), FormatNumber(t.Survival()),
-                                      FormatNumber(Median(t.epe_tracked)),
-                                      FormatNumber(Mean(t.epe_tracked))};
-      for (const auto& r : reasons) {
-        const auto it = t.lost.find(r);
-        row.push_back(std::to_string(it == t.lost.end() ? 0 : it->second));
-      }
-      out.per_condition.AddRow(std::move(row));
-    }
-  }
-  out.per_image = CsvTable({"image", "tracker", "features", "survival_gain_1_0",
-                            "survival_gain_0_6"});
-  for (std::size_t si = 0; si < sources.size(); ++si) {
+  std::vector<std::vector<std::string>> image_rows;
+  for (std::size_t si = first; si < last; ++si) {
     for (TrackerKind kind : kTrackers) {
       const auto& [g10, g06] = per_image[si][kind];
-      out.per_image.AddRow({sources[si].name, TrackerName(kind), std::to_string(g10.features),
+      image_rows.push_back({sources[si].name, TrackerName(kind), std::to_string(g10.features),
                             FormatNumber(g10.Survival()), FormatNumber(g06.Survival())});
     }
   }
+  KltBenchResult out = Summarise(conditions, tallies, image_rows, std::move(timing), std::move(config));
+  if (!o.shard.All()) out.shard_tallies = TalliesToJson(conditions, tallies, image_rows);
   return out;
 }
 
@@ -485,10 +541,50 @@ std::string KltBenchResult::BriefReport() const {
       num(t, "ratio_ours_over_opencv"));
 }
 
+KltBenchResult MergeKltBenchShards(const std::vector<fs::path>& shard_dirs) {
+  const std::vector<Condition> conditions = MakeConditions();
+  std::vector<std::map<TrackerKind, Tally>> tallies(conditions.size());
+  std::vector<std::vector<std::string>> image_rows;
+  Summary first;
+  for (std::size_t k = 0; k < shard_dirs.size(); ++k) {
+    const fs::path path = shard_dirs[k] / "shard_tallies.json";
+    std::ifstream in(path);
+    if (!in) throw InputError(path, "cannot open (not a bench klt --shard output?)");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+      for (const auto& row : j.at("image_rows")) image_rows.push_back(row.get<std::vector<std::string>>());
+      for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+        const nlohmann::json& c = j.at("conditions").at(conditions[ci].name);
+        for (TrackerKind kind : kTrackers) {
+          const nlohmann::json& t = c.at(TrackerName(kind));
+          Tally& sum = tallies[ci][kind];
+          sum.features += t.at("features").get<long>();
+          sum.tracked += t.at("tracked").get<long>();
+          sum.within_1px += t.at("within_1px").get<long>();
+          for (const auto& [why, n] : t.at("lost").items()) sum.lost[why] += n.get<long>();
+          const auto epe = t.at("epe_tracked").get<std::vector<float>>();
+          sum.epe_tracked.insert(sum.epe_tracked.end(), epe.begin(), epe.end());
+        }
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path, std::string("malformed shard tallies: ") + e.what());
+    }
+    if (k == 0) first = ReadSummary(shard_dirs[k] / "summary.json");
+  }
+  nlohmann::json config = first.config;
+  config.erase("shard");
+  config.erase("command");
+  return Summarise(conditions, tallies, image_rows, first.timing, std::move(config));
+}
+
 void WriteKltBench(const KltBenchResult& result, const std::filesystem::path& out_dir) {
   EnsureOutputDir(out_dir);
   result.per_condition.Write(out_dir / "conditions.csv");
   result.per_image.Write(out_dir / "images.csv");
+  if (!result.shard_tallies.is_null()) {
+    WriteFileAtomic(out_dir / "shard_tallies.json", result.shard_tallies.dump() + "\n");
+  }
   WriteSummary(out_dir, result.summary);  // last: its presence marks a complete output
 }
 

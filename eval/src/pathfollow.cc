@@ -113,6 +113,9 @@ bool PathfollowSimOptions::Check(std::string* error) const {
   }
   if (!(timeout_factor >= 1)) return fail("timeout factor must be >= 1");
   if (jobs < 1 || jobs > 256) return fail("--jobs must be 1..256");
+  if (shard.count > trials * static_cast<int>(variants.size())) {
+    return fail("--shard: more shards than trials x variants");
+  }
   const auto names = sim::ScenarioNames();
   if (std::find(names.begin(), names.end(), scenario) == names.end()) {
     return fail("unknown scenario '" + scenario + "' (otsv sim list)");
@@ -345,7 +348,77 @@ TrialOutcome RunTrial(const PathfollowSimOptions& o, const io::TeachDatabase& db
   return out;
 }
 
+void AddTeachMetrics(const io::TeachDatabase& db, int teach_frames, Summary* summary) {
+  std::size_t taught_features = 0;
+  for (const auto& s : db.segments) taught_features += s.features.size();
+  summary->metrics["teach_segments"] = db.segments.size();
+  summary->metrics["teach_frames"] = teach_frames;
+  summary->metrics["taught_features_per_segment"] =
+      static_cast<double>(taught_features) / static_cast<double>(db.segments.size());
+}
+
+// Hard links where the file system allows (a shard's frames can be hundreds of MB), else
+// copies.
+void LinkOrCopyTree(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::create_hard_links |
+                         fs::copy_options::overwrite_existing, ec);
+  if (!ec) return;
+  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+  if (ec) throw InputError(from, "cannot copy into " + to.string() + ": " + ec.message());
+}
+
 }  // namespace
+
+PathfollowResult MergePathfollowShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  std::vector<Summary> shards;
+  for (const fs::path& dir : shard_dirs) shards.push_back(ReadSummary(dir / "summary.json"));
+  EnsureOutputDir(out_dir);
+  // One run's layout: the teach run (the same in every shard) and every shard's replays.
+  fs::remove_all(out_dir / "teach");
+  fs::remove_all(out_dir / "replays");
+  LinkOrCopyTree(shard_dirs.front() / "teach", out_dir / "teach");
+  fs::copy_file(shard_dirs.front() / "teach.db", out_dir / "teach.db", fs::copy_options::overwrite_existing);
+  for (const fs::path& dir : shard_dirs) {
+    if (!fs::is_directory(dir / "replays")) throw InputError(dir, "no replays/ folder");
+    LinkOrCopyTree(dir / "replays", out_dir / "replays");
+  }
+  const Summary& first = shards.front();
+  const std::string scenario = first.config.value("scenario", "");
+  PathfollowResult result = EvaluatePathfollowRuns(out_dir, out_dir, scenario);
+  std::map<std::string, int> stops;
+  double step_us = 0, render_s = 0, wall_s = 0;
+  std::size_t replay_frames = 0;
+  std::string fps_key;
+  for (const Summary& s : shards) {
+    for (const auto& [key, m] : s.metrics.items()) {
+      if (m.is_object() && m.contains("stop_events")) stops[key] += m["stop_events"].get<int>();
+    }
+    for (const auto& [key, v] : s.timing.items()) {
+      if (key.rfind("fps_render_", 0) == 0) fps_key = key;
+    }
+    const auto frames = s.timing.value("replay_frames", std::size_t{0});
+    replay_frames += frames;
+    step_us += s.timing.value("us_per_replay_step", 0.0) * static_cast<double>(frames);
+    const double fps = fps_key.empty() ? 0.0 : s.timing.value(fps_key, 0.0);
+    if (fps > 0) render_s += static_cast<double>(frames) / fps;
+    wall_s += s.timing.value("wall_s", 0.0);
+  }
+  for (const auto& [variant, n] : stops) result.summary.metrics[variant]["stop_events"] = n;
+  AddTeachMetrics(io::ReadTeachDatabase(out_dir / "teach.db"), first.metrics.value("teach_frames", 0),
+                  &result.summary);
+  result.summary.timing = {{"us_per_replay_step", replay_frames > 0 ? step_us / static_cast<double>(replay_frames) : 0.0},
+                           {"replay_frames", replay_frames},
+                           {"teach_build_s", first.timing.value("teach_build_s", 0.0)},
+                           {"wall_s_sum_over_shards", wall_s}};
+  if (!fps_key.empty()) result.summary.timing[fps_key] = render_s > 0 ? static_cast<double>(replay_frames) / render_s : 0.0;
+  result.summary.config = first.config;
+  result.summary.config.erase("shard");
+  result.summary.config.erase("command");
+  result.summary.config["merged_shards"] = shard_dirs.size();
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
 
 PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path& out_dir) {
   std::string error;
@@ -371,8 +444,11 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
   const io::TeachDatabase db = io::ReadTeachDatabase(out_dir / "teach.db");
 
   std::vector<TrialTask> tasks;
+  std::size_t index = 0;
   for (const pathfollow::Variant v : o.variants) {
-    for (int t = 0; t < o.trials; ++t) tasks.push_back({v, t});
+    for (int t = 0; t < o.trials; ++t) {
+      if (o.shard.OwnsRoundRobin(index++)) tasks.push_back({v, t});
+    }
   }
   std::vector<TrialOutcome> outcomes(tasks.size());
   std::vector<std::string> errors(tasks.size());
@@ -411,12 +487,7 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
     stops[std::string(pathfollow::ToString(tasks[i].variant))] += outcomes[i].stops;
   }
   for (const auto& [variant, n] : stops) result.summary.metrics[variant]["stop_events"] = n;
-  std::size_t taught_features = 0;
-  for (const auto& s : db.segments) taught_features += s.features.size();
-  result.summary.metrics["teach_segments"] = db.segments.size();
-  result.summary.metrics["teach_frames"] = teach_frames;
-  result.summary.metrics["taught_features_per_segment"] =
-      static_cast<double>(taught_features) / static_cast<double>(db.segments.size());
+  AddTeachMetrics(db, teach_frames, &result.summary);
   result.summary.timing["us_per_replay_step"] = frames > 0 ? step_us / frames : 0.0;
   result.summary.timing["replay_frames"] = frames;
   result.summary.timing["fps_render_" + std::to_string(o.width_px) + "x" + std::to_string(o.height_px)] =
@@ -442,6 +513,7 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
                            {"gamma_rad_per_px", o.replay.gamma_rad_per_px},
                            {"beta", o.replay.beta},
                            {"jobs", o.jobs}};
+  if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
   WriteSummary(out_dir, result.summary);
   return result;
 }

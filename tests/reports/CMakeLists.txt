@@ -4,3 +4,6 @@ otsv_add_test(report_plots_test
   SOURCES report_plots_test.cc
   DEPS otsv::reports)
 target_compile_definitions(report_plots_test PRIVATE OTSV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+otsv_add_test(shard_merge_test
+  SOURCES shard_merge_test.cc
+  DEPS otsv::eval)

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::eval {
 
@@ -33,6 +35,9 @@ struct KltBenchOptions {
   // Repeats of the per-frame timing loop.
   int timing_frames = 200;
   std::uint32_t seed = 1;
+  // Only this contiguous block of the source images (--shard K/N). The warps are drawn for
+  // every image in order, so each image sees the warps of an unsharded run.
+  Shard shard;
   // Progress lines ("[i/N] ...") go here; null for none.
   std::ostream* progress = nullptr;
 
@@ -43,12 +48,20 @@ struct KltBenchResult {
   Summary summary;
   CsvTable per_condition{{}};  // one row per brightness condition and tracker
   CsvTable per_image{{}};      // one row per source image
+  // Sharded runs only: the raw tallies (counts and every end-point error) that
+  // MergeKltBenchShards adds up; written as shard_tallies.json. Null otherwise.
+  nlohmann::json shard_tallies;
   std::string BriefReport() const;
 };
 
 KltBenchResult RunKltBench(const KltBenchOptions& options);
 
-// Writes summary.json, conditions.csv and images.csv into out_dir.
+// Combines the results of --shard 1/N .. N/N (their summaries and shard_tallies.json, in
+// shard order) into one run's metrics and tables; timing is shard 1's. Throws InputError
+// naming the folder when a shard is missing or does not match.
+KltBenchResult MergeKltBenchShards(const std::vector<std::filesystem::path>& shard_dirs);
+
+// Writes summary.json, conditions.csv, images.csv (and shard_tallies.json) into out_dir.
 void WriteKltBench(const KltBenchResult& result, const std::filesystem::path& out_dir);
 
 }  // namespace otsv::eval

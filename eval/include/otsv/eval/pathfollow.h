@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
 
@@ -60,6 +61,9 @@ struct PathfollowSimOptions {
   double timeout_factor = 2.0;
   // Trials run in parallel; the results are the same for any value.
   int jobs = 1;
+  // Only this part of the (variant, trial) list, round-robin (--shard K/N); every shard
+  // teaches (the same run) and evaluates its own replays; MergePathfollowShards combines them.
+  Shard shard;
   // Frames of the written runs (".jpg" keeps a full eval to a few hundred MB).
   std::string image_extension = ".jpg";
   std::ostream* progress = nullptr;
@@ -83,6 +87,12 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& options, const std
 PathfollowResult EvaluatePathfollowRuns(const std::filesystem::path& runs_dir,
                                         const std::filesystem::path& out_dir,
                                         const std::string& scenario = "");
+
+// Combines `eval pathfollow --sim --shard K/N` folders (all K of one N): links or copies their
+// teach run and replays into out_dir and evaluates them there, giving one run's CSVs and
+// metrics; timing adds up the shards'. Throws InputError naming a folder that does not match.
+PathfollowResult MergePathfollowShards(const std::vector<std::filesystem::path>& shard_dirs,
+                                       const std::filesystem::path& out_dir);
 
 // Builds a teach database from a logged run's frames (camera `camera_index`).
 io::TeachDatabase TeachFromLoggedRun(const std::filesystem::path& run_dir,

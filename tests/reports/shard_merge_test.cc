@@ -1,0 +1,118 @@
+// --shard K/N and `otsv eval merge`: the merged shards give the CSV files and metrics of one
+// unsharded run, byte for byte, and --jobs 2 gives those of --jobs 1 (small runs).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "otsv/eval/klt_bench.h"
+#include "otsv/eval/output.h"
+#include "otsv/eval/pathfollow.h"
+#include "otsv/eval/shard.h"
+#include "test_util.h"
+
+namespace otsv::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadAll;
+
+void ExpectSameFiles(const fs::path& a, const fs::path& b, std::initializer_list<const char*> files) {
+  for (const char* f : files) {
+    const std::string ta = ReadAll(a / f), tb = ReadAll(b / f);
+    EXPECT_FALSE(ta.empty()) << a / f;
+    EXPECT_EQ(ta, tb) << f << " differs between " << a << " and " << b;
+  }
+  EXPECT_EQ(ReadSummary(a / "summary.json").metrics, ReadSummary(b / "summary.json").metrics)
+      << "metrics differ between " << a << " and " << b;
+}
+
+TEST(ShardTest, ParsesKOverNAndSplitsTheWork) {
+  const Shard s = ParseShard("2/3");
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 3);
+  EXPECT_EQ(s.ToString(), "2/3");
+  EXPECT_EQ(s.BlockBegin(10), 3u);
+  EXPECT_EQ(s.BlockEnd(10), 6u);
+  EXPECT_TRUE(s.OwnsRoundRobin(4));
+  EXPECT_FALSE(s.OwnsRoundRobin(5));
+  for (const char* bad : {"0/3", "4/3", "3", "a/b", "1/0", "1/2x", ""}) {
+    EXPECT_THROW(ParseShard(bad), InputError) << bad;
+  }
+  // Every item in exactly one shard, for both splits.
+  for (std::size_t n : {1u, 5u, 7u}) {
+    std::vector<int> owners(n, 0);
+    for (int k = 0; k < 3; ++k) {
+      const Shard sh{k, 3};
+      for (std::size_t i = sh.BlockBegin(n); i < sh.BlockEnd(n); ++i) ++owners[i];
+    }
+    for (int c : owners) EXPECT_EQ(c, 1);
+  }
+}
+
+class ShardMergeTest : public testing::TempDirTest {};
+
+TEST_F(ShardMergeTest, KltBenchShardsMergeToOneRun) {
+  KltBenchOptions o;
+  o.use_data = false;  // the built-in synthetic images
+  o.warps_per_image = 1;
+  o.timing_frames = 2;
+  const KltBenchResult one = RunKltBench(o);
+  WriteKltBench(one, dir_ / "one");
+  std::vector<fs::path> shards;
+  for (int k : {2, 0, 1}) {  // any order
+    o.shard = {k, 3};
+    WriteKltBench(RunKltBench(o), dir_ / ("shard" + std::to_string(k)));
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+  }
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("bench klt"), std::string::npos);
+  ExpectSameFiles(dir_ / "one", dir_ / "merged", {"conditions.csv", "images.csv"});
+  EXPECT_FALSE(fs::exists(dir_ / "merged" / "shard_tallies.json"));
+  EXPECT_FALSE(ReadSummary(dir_ / "merged" / "summary.json").config.contains("shard"));
+
+  // A missing shard, or one given twice, is an error naming the folder.
+  const std::string missing = testing::InputErrorOf([&] { MergeShards({shards[0], shards[1]}, dir_ / "bad"); });
+  EXPECT_NE(missing.find("2 folders given"), std::string::npos) << missing;
+  const std::string twice =
+      testing::InputErrorOf([&] { MergeShards({shards[0], shards[1], shards[1]}, dir_ / "bad"); });
+  EXPECT_NE(twice.find("given twice"), std::string::npos) << twice;
+  // A shard of a different run (other options) does not merge.
+  o.shard = {0, 3};
+  o.seed = 7;
+  WriteKltBench(RunKltBench(o), dir_ / "other");
+  const std::string other =
+      testing::InputErrorOf([&] { MergeShards({shards[0], shards[2], dir_ / "other"}, dir_ / "bad"); });
+  EXPECT_NE(other.find("config differs"), std::string::npos) << other;
+}
+
+// Both identities in three runs (each run renders the teach run, the slow part): one run of
+// two trials on two threads, and two shards of one trial each on one thread. The merged
+// shards equal the two-thread run, so one thread and two give the same results, and the
+// shards one run's.
+TEST_F(ShardMergeTest, PathfollowShardsAndJobsGiveOneRunsResults) {
+  PathfollowSimOptions o;
+  o.scenario = "lab";
+  o.trials = 2;
+  o.variants = {pathfollow::Variant::kCombination};
+  o.width_px = 160;  // small frames keep this test fast
+  o.height_px = 120;
+  o.jobs = 2;
+  RunPathfollowSim(o, dir_ / "jobs2");
+  o.jobs = 1;
+  for (int k : {0, 1}) {
+    o.shard = {k, 2};
+    RunPathfollowSim(o, dir_ / ("shard" + std::to_string(k)));
+  }
+  // Each shard replayed only its own trial.
+  EXPECT_TRUE(fs::exists(dir_ / "shard0/replays/combination/trial_00/run.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "shard0/replays/combination/trial_01"));
+  EXPECT_TRUE(fs::exists(dir_ / "shard1/replays/combination/trial_01/run.json"));
+  EXPECT_NE(MergeShards({dir_ / "shard1", dir_ / "shard0"}, dir_ / "merged").find("pathfollow"), std::string::npos);
+  ExpectSameFiles(dir_ / "jobs2", dir_ / "merged",
+                  {"table_3_1.csv", "trials.csv", "error_vs_distance.csv", "paths.csv"});
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").config.value("merged_shards", 0), 2);
+}
+
+}  // namespace
+}  // namespace otsv::eval

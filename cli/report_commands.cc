@@ -1,5 +1,7 @@
 // otsv report: one static HTML page over eval/bench output folders (otsv/reports).
 
+#include <fmt/format.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include "otsv/eval/output.h"
 #include "otsv/reports/html_report.h"
 #include "otsv/reports/plots.h"
+#include "otsv/reports/regression.h"
 
 namespace otsv::cli {
 namespace {
@@ -56,6 +59,25 @@ int RunReport(const ReportArgs& args) {
   return 0;
 }
 
+int RunRegression(const std::string& baselines_path, const std::string& results_root) {
+  const reports::Baselines baselines = reports::ReadBaselines(baselines_path);
+  const reports::RegressionReport report = reports::CheckRegression(baselines, results_root);
+  std::cout << report.Table();
+  std::size_t bad = 0, skipped = 0;
+  for (const auto& c : report.checks) {
+    bad += c.verdict == reports::Verdict::kRegressed || c.verdict == reports::Verdict::kMissing;
+    skipped += c.verdict == reports::Verdict::kSkipped;
+  }
+  std::cout << fmt::format("{} metrics: {} worse than baseline or missing, {} skipped\n", report.checks.size(), bad,
+                           skipped);
+  if (report.Failed()) {
+    std::cerr << "otsv: error: metric regression: " << bad << " metric" << (bad == 1 ? "" : "s")
+              << " worse than baseline beyond tolerance, or missing (table on stdout)\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 void AddReportCommand(CLI::App* app, CommandTable* table) {
@@ -87,6 +109,22 @@ void AddReportCommand(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   report->add_flag("--no-plots", args->no_plots, "Tables only, no figures");
   table->Add(report, [args] { return RunReport(*args); });
+
+  // The metric regression check of CI (scripts/regression runs the quick evals first).
+  CLI::App* regression = app->add_subcommand("regression", "Check quick-run metrics against baselines");
+  regression->footer(
+      "Reads --baselines (reports/baselines.json: per metric a baseline, tolerance and direction) "
+      "and --results/<result>/summary.json for each result named there; prints metric, baseline, "
+      "value, tolerance, direction and verdict, and exits 1 when any metric is worse than its "
+      "baseline beyond its tolerance or missing. Results made from ../shared/data are skipped when "
+      "their folder is absent.");
+  auto baselines = std::make_shared<std::string>();
+  auto results = std::make_shared<std::string>();
+  regression->add_option("--baselines", *baselines, "Baselines file")->required()->type_name("FILE");
+  regression->add_option("--results", *results, "Folder holding one sub-folder per result")
+      ->required()
+      ->type_name("DIR");
+  table->Add(regression, [baselines, results] { return RunRegression(*baselines, *results); });
 }
 
 }  // namespace otsv::cli

@@ -167,9 +167,21 @@ double ToDouble(const std::string& s) {
 void AppendTable31(const std::vector<const ReportInput*>& inputs, std::string* html) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::vector<bool>> better;
+  std::size_t offset_runs = 0;
   for (const ReportInput* in : inputs) {
     const ReportCsv* t = FindCsv(*in, "table_3_1.csv");
     if (t == nullptr) continue;
+    // Runs started off the path on purpose (Fig. 3.17, scripts/pathfollow_sensitivity) are
+    // not Table 3.1's small random start errors.
+    const nlohmann::json& c = in->summary.config;
+    bool offset = false;
+    for (const char* key : {"start_offset_lateral_m", "start_offset_along_m", "start_offset_heading_deg"}) {
+      offset = offset || (c.contains(key) && c[key].is_number() && c[key].get<double>() != 0.0);
+    }
+    if (offset) {
+      ++offset_runs;
+      continue;
+    }
     for (const auto& row : t->rows) {
       std::vector<std::string> out = {in->name, Column(*t, row, "scenario"), Column(*t, row, "variant"),
                                       Column(*t, row, "trials_completed") + "/" + Column(*t, row, "trials")};
@@ -190,6 +202,10 @@ void AppendTable31(const std::vector<const ReportInput*>& inputs, std::string* h
   AppendRows({"folder", "scenario", "variant", "completed", "accuracy", "dissertation", "repeatability",
               "dissertation", "max error", "dissertation"},
              rows, better, html);
+  if (offset_runs > 0) {
+    *html += fmt::format("<p class=\"note\">{} folder{} with a fixed start offset (the sensitivity runs) not "
+                         "in this table.</p>\n", offset_runs, offset_runs == 1 ? "" : "s");
+  }
 }
 
 void AppendGriefTable(const std::vector<const ReportInput*>& inputs, std::string* html) {

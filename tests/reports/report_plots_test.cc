@@ -165,6 +165,11 @@ TEST_F(ReportPlotsTest, SeveralStartOffsetsGiveTheSensitivityFigure) {
   ASSERT_FALSE(plots.figures.empty());
   EXPECT_EQ(plots.figures.back().file, "figures/pathfollow_sensitivity_lab.png");
   EXPECT_EQ(plots.figures.back().sources.size(), 3u);
+  // Table 3.1 keeps the run without an offset only.
+  const std::string html = RenderHtmlReport(inputs, {}, plots);
+  EXPECT_NE(html.find("<td>offset_0</td>"), std::string::npos);
+  EXPECT_EQ(html.find("<td>offset_1</td>"), std::string::npos);
+  EXPECT_NE(html.find("2 folders with a fixed start offset"), std::string::npos);
 }
 
 TEST_F(ReportPlotsTest, WithoutMatplotlibThePageHasTheTablesAndOneWarning) {

@@ -19,6 +19,7 @@ import csv
 import json
 import math
 import os
+import struct
 import sys
 import tempfile
 
@@ -94,8 +95,11 @@ class Figures:
         fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
         self.plt.close(fig)
         os.replace(tmp, final)
+        with open(final, "rb") as f:
+            width_px, height_px = struct.unpack(">II", f.read(24)[16:24])  # the PNG IHDR chunk
         self.entries.append({
             "kind": kind, "file": rel, "title": title, "caption": caption,
+            "width_px": width_px, "height_px": height_px,
             "command": [command_text(s) for _, s in sources],
             "sources": [d for d, _ in sources],
         })
@@ -156,21 +160,26 @@ def plot_table_3_1(figs, inputs):
     for ax in axes:
         ax.set_ylim(0, ax.get_ylim()[1] * 1.08)  # room for the value labels
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, -0.06))
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, -0.13))
     figs.save(fig, "pathfollow_table_3_1", "pathfollow_sim", "Table 3.1: ours beside the dissertation",
               "Accuracy sqrt(mean |x_i - x_gt|^2) and repeatability sqrt(mean |x_i - mu|^2) of the "
               "final positions (Sec. 3.4.4); grey bars are the dissertation's numbers on the real robot.",
               sources)
 
 
+def read_runs(path, x_col, y_col):
+    """{(variant, run): ([x...], [y...])} from a per-run CSV (paths.csv, error_vs_distance.csv)."""
+    runs = {}
+    for r in read_csv(path):
+        xs, ys = runs.setdefault((r["variant"], r["run"]), ([], []))
+        xs.append(num(r[x_col]))
+        ys.append(num(r[y_col]))
+    return runs
+
+
 def plot_paths(figs, folder, summary):
     """Taught and replayed paths seen from above (Fig. 3.8 and 3.11, top)."""
-    rows = read_csv(os.path.join(folder, "paths.csv"))
-    runs = {}
-    for r in rows:
-        runs.setdefault((r["variant"], r["run"]), ([], []))
-        runs[(r["variant"], r["run"])][0].append(num(r["x_m"]))
-        runs[(r["variant"], r["run"])][1].append(num(r["y_m"]))
+    runs = read_runs(os.path.join(folder, "paths.csv"), "x_m", "y_m")
     if not runs:
         figs.warn(f"{folder}/paths.csv: no rows; paths not drawn")
         return
@@ -203,12 +212,7 @@ def plot_paths(figs, folder, summary):
 
 def plot_error_vs_distance(figs, folder, summary):
     """Distance to the taught path against distance travelled (Fig. 3.8 and 3.11, bottom)."""
-    rows = read_csv(os.path.join(folder, "error_vs_distance.csv"))
-    runs = {}
-    for r in rows:
-        runs.setdefault((r["variant"], r["run"]), ([], []))
-        runs[(r["variant"], r["run"])][0].append(num(r["distance_m"]))
-        runs[(r["variant"], r["run"])][1].append(num(r["path_error_m"]))
+    runs = read_runs(os.path.join(folder, "error_vs_distance.csv"), "distance_m", "path_error_m")
     if not runs:
         figs.warn(f"{folder}/error_vs_distance.csv: no rows; error against distance not drawn")
         return
@@ -246,11 +250,7 @@ def plot_sensitivity(figs, inputs):
         group.sort(key=lambda fs: offsets_of(fs[1]))
         for i, (folder, summary) in enumerate(group):
             lateral, heading, along = offsets_of(summary)
-            runs = {}
-            for r in read_csv(os.path.join(folder, "error_vs_distance.csv")):
-                runs.setdefault((r["variant"], r["run"]), ([], []))
-                runs[(r["variant"], r["run"])][0].append(num(r["distance_m"]))
-                runs[(r["variant"], r["run"])][1].append(num(r["path_error_m"]))
+            runs = read_runs(os.path.join(folder, "error_vs_distance.csv"), "distance_m", "path_error_m")
             color = cmap(i / max(1, len(group) - 1))
             label = f"{lateral:g} m, {heading:g} deg" + (f", {along:g} m ahead" if along else "")
             for k, (_, (d, e)) in enumerate(sorted(runs.items())):
@@ -291,12 +291,16 @@ def plot_grief(figs, folder, summary):
             ax.bar([i + (mi - (len(methods) - 1) / 2) * w for i in range(len(sets))],
                    [0 if math.isnan(y) else y for y in ys], w, label=label,
                    hatch="//" if m == "histogram" else None)
+        for i, st in enumerate(sets):
+            if all(math.isnan(num(value.get((st, m), {}).get(col))) for m in methods):
+                ax.text(i, 0.05, "no such pairs", ha="center", fontsize=7, color="gray", rotation=90)
         ax.set_xticks(range(len(sets)))
         ax.set_xticklabels(sets, fontsize=7, rotation=15)
         ax.set_ylim(0, 1.05)
         ax.set_title(title, fontsize=10)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(methods), fontsize=8, bbox_to_anchor=(0.5, -0.1))
     figs.save(fig, f"grief_turn_{safe_name(os.path.basename(os.path.normpath(folder)))}", "pathfollow_grief",
               "GRIEF: funnel-lane turn direction beside the baseline",
               "Share of place pairs with a known turn whose funnel-lane decision turns the right way, per "

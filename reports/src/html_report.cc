@@ -38,9 +38,8 @@ nav ul { padding-left: 1.2em; }
 .warning { background: #fff4e5; border-left: 4px solid #f0a020; padding: 0.4em 0.8em; }
 .figures { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
 figure { margin: 0.5em 0 1em 0; max-width: 100%; flex: 0 1 auto; }
-figure figcaption { max-width: 46em; }
 figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
-figcaption { font-size: 0.9em; color: #444; max-width: 60em; }
+figcaption { font-size: 0.9em; color: #444; }
 figcaption code { font-size: 0.95em; background: #f5f5f5; padding: 0 0.2em; word-break: break-all; }
 td.better { font-weight: bold; }
 )";
@@ -270,8 +269,11 @@ void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& i
 }
 
 void AppendFigure(const Figure& f, std::string* html) {
-  *html += fmt::format("<figure>\n<h3>{}</h3>\n<img src=\"{}\" alt=\"{}\">\n<figcaption>{}", EscapeHtml(f.title),
-                       EscapeHtml(f.file), EscapeHtml(f.title), EscapeHtml(f.caption));
+  // The figure as wide as its image, so that its caption wraps under it and two figures
+  // fit side by side on a wide screen.
+  const std::string width = f.width_px > 0 ? fmt::format(" style=\"width: {}px\"", f.width_px) : "";
+  *html += fmt::format("<figure{}>\n<h3>{}</h3>\n<img src=\"{}\" alt=\"{}\">\n<figcaption>{}", width,
+                       EscapeHtml(f.title), EscapeHtml(f.file), EscapeHtml(f.title), EscapeHtml(f.caption));
   for (std::size_t i = 0; i < f.commands.size(); ++i) {
     *html += fmt::format("<br>Made by <code>{}</code>", EscapeHtml(f.commands[i]));
     if (i < f.sources.size()) *html += fmt::format(" into <code>{}</code>", EscapeHtml(f.sources[i]));

@@ -139,6 +139,7 @@ PlotResult ReadFigureManifest(const fs::path& path) {
     fig.caption = f.value("caption", "");
     fig.commands = StringList(f.value("command", nlohmann::json::array()));
     fig.sources = StringList(f.value("sources", nlohmann::json::array()));
+    if (f.contains("width_px") && f["width_px"].is_number_integer()) fig.width_px = f["width_px"].get<int>();
     out.figures.push_back(std::move(fig));
   }
   out.warnings = StringList(j.value("warnings", nlohmann::json::array()));

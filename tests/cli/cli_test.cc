@@ -82,7 +82,7 @@ class CliTest : public testing::TempDirTest {
 TEST_F(CliTest, HelpExitsZeroForEverySubcommand) {
   const std::vector<std::string> commands = {"",         "eval",      "run",    "sim",
                                              "sim list", "sim render", "sim sheet", "bench", "bench klt",
-                                             "report",   "version"};
+                                             "report",   "version", "eval merge", "regression"};
   for (const std::string& command : commands) {
     SCOPED_TRACE("otsv " + command + " --help");
     const RunResult r = Run(command + " --help");

@@ -37,6 +37,7 @@ struct Figure {
   std::string caption;
   std::vector<std::string> commands;  // what made the data, one per source folder
   std::vector<std::string> sources;   // the result folders drawn
+  int width_px = 0;                   // the image's size, 0 when unknown
 };
 
 struct PlotOptions {

@@ -4,6 +4,7 @@ add_executable(otsv
   main.cc
   bench_commands.cc
   eval_commands.cc
+  merge_command.cc
   report_commands.cc
   run_commands.cc
   sim_commands.cc
@@ -18,3 +19,4 @@ target_link_libraries(otsv PRIVATE
 target_compile_options(otsv PRIVATE ${OTSV_WARNING_FLAGS})
 target_compile_definitions(otsv PRIVATE OTSV_VERSION="${PROJECT_VERSION}")
 set_target_properties(otsv PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+target_compile_definitions(otsv PRIVATE OTSV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,6 +13,7 @@
 #include "otsv/eval/pathfollow.h"
 #include "otsv/eval/pathfollow_corridor.h"
 #include "otsv/eval/pathfollow_grief.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::cli {
 namespace {
@@ -29,6 +30,7 @@ struct PathfollowArgs {
   std::string out_dir;
   std::string variants = "combination,vision_only";
   std::string klt_gain_model = "dissertation";
+  std::string shard;
   bool quiet = false;
 };
 
@@ -70,6 +72,7 @@ int RunPathfollow(const PathfollowArgs& args) {
     std::cout << r.BriefReport() << "wrote " << args.out_dir << "/transitions.csv and summary.json\n";
     return 0;
   }
+  if (!args.shard.empty() && args.scenario.empty()) throw UsageError("--shard: only with --sim");
   if (!args.grief_dir.empty()) {
     eval::GriefTurnOptions o;
     o.grief_path = args.grief_dir;
@@ -102,6 +105,7 @@ int RunPathfollow(const PathfollowArgs& args) {
       throw UsageError("--klt-gain-model: '" + args.klt_gain_model + "' unknown (dissertation, none, mean_std)");
     }
     o.progress = args.quiet ? nullptr : &std::cerr;
+    if (!args.shard.empty()) o.shard = ParseShardOption(args.shard);
     std::string error;
     if (!o.Check(&error)) throw UsageError(error);
     result = eval::RunPathfollowSim(o, args.out_dir);
@@ -181,8 +185,12 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--min-progress", args->sim.replay.min_progress,
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();
+  pf->add_option("--shard", args->shard,
+                 "K/N: only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")
+      ->type_name("K/N");
   pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(pf, [args] { return RunPathfollow(*args); });
+  AddEvalMergeCommand(eval, table);
 }
 
 }  // namespace otsv::cli

@@ -300,7 +300,7 @@ def plot_grief(figs, folder, summary):
         ax.set_title(title, fontsize=10)
         ax.grid(axis="y", alpha=0.3)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(methods), fontsize=8, bbox_to_anchor=(0.5, -0.1))
+    fig.legend(handles, labels, loc="lower center", ncol=len(methods), fontsize=8, bbox_to_anchor=(0.5, -0.2))
     figs.save(fig, f"grief_turn_{safe_name(os.path.basename(os.path.normpath(folder)))}", "pathfollow_grief",
               "GRIEF: funnel-lane turn direction beside the baseline",
               "Share of place pairs with a known turn whose funnel-lane decision turns the right way, per "

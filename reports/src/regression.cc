@@ -62,7 +62,7 @@ std::string_view ToString(Verdict v) {
     case Verdict::kImproved: return "improved (update the baseline)";
     case Verdict::kRegressed: return "REGRESSED";
     case Verdict::kMissing: return "MISSING";
-    case Verdict::kSkipped: return "skipped (no data root)";
+    case Verdict::kSkipped: return "skipped (needs the data root; no result)";
   }
   return "?";
 }

@@ -177,11 +177,17 @@ def read_runs(path, x_col, y_col):
     return runs
 
 
+def runs_or_warn(figs, folder, name, x_col, y_col, what):
+    runs = read_runs(os.path.join(folder, name), x_col, y_col)
+    if not runs:
+        figs.warn(f"{folder}/{name}: no rows; {what} not drawn")
+    return runs
+
+
 def plot_paths(figs, folder, summary):
     """Taught and replayed paths seen from above (Fig. 3.8 and 3.11, top)."""
-    runs = read_runs(os.path.join(folder, "paths.csv"), "x_m", "y_m")
+    runs = runs_or_warn(figs, folder, "paths.csv", "x_m", "y_m", "paths")
     if not runs:
-        figs.warn(f"{folder}/paths.csv: no rows; paths not drawn")
         return
     plt = figs.plt
     fig, ax = plt.subplots(figsize=(6.0, 5.0))
@@ -212,9 +218,8 @@ def plot_paths(figs, folder, summary):
 
 def plot_error_vs_distance(figs, folder, summary):
     """Distance to the taught path against distance travelled (Fig. 3.8 and 3.11, bottom)."""
-    runs = read_runs(os.path.join(folder, "error_vs_distance.csv"), "distance_m", "path_error_m")
+    runs = runs_or_warn(figs, folder, "error_vs_distance.csv", "distance_m", "path_error_m", "error against distance")
     if not runs:
-        figs.warn(f"{folder}/error_vs_distance.csv: no rows; error against distance not drawn")
         return
     plt = figs.plt
     fig, ax = plt.subplots(figsize=(6.5, 3.2))

@@ -56,6 +56,9 @@ void AddCommonFlags(CLI::App* c, RunFlags* f) {
   c->add_option("--max-turn", o.pipeline.max_turn_radps, "Turn-rate limit, rad/s")->capture_default_str();
   c->add_option("--max-duration", o.pipeline.max_duration_s, "End the run after this long, s (0: no limit)")
       ->capture_default_str();
+  c->add_option("--rt-priority", o.pipeline.realtime_priority,
+                "SCHED_FIFO priority of the pipeline's threads (0: off; needs CAP_SYS_NICE)")
+      ->capture_default_str();
   c->add_option("--image-format", f->image_format, "Recorded frames: png (lossless) or jpg")
       ->check(CLI::IsMember({"png", "jpg"}))
       ->capture_default_str();

@@ -1,12 +1,15 @@
 #include "otsv/runner/pipeline.h"
 
 #include <fmt/format.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -19,6 +22,14 @@ namespace {
 
 std::atomic<int> g_stop_signal{0};
 extern "C" void OnStopSignal(int signal_number) { g_stop_signal.store(signal_number); }
+
+// SCHED_FIFO for the calling thread; "" on success, else why not.
+std::string RaisePriority(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  return rc == 0 ? "" : fmt::format("refused ({})", std::strerror(rc));
+}
 
 }  // namespace
 
@@ -45,6 +56,7 @@ bool PipelineOptions::Check(std::string* error) const {
   if (!positive(max_speed_mps) || !positive(max_turn_radps)) return fail("--max-speed and --max-turn must be > 0");
   if (!(out_of_range_factor >= 1)) return fail("out-of-range factor must be >= 1");
   if (!(max_duration_s >= 0) || !std::isfinite(max_duration_s)) return fail("--max-duration must be >= 0");
+  if (realtime_priority < 0 || realtime_priority > 99) return fail("--rt-priority must be 0..99");
   return true;
 }
 
@@ -66,6 +78,7 @@ nlohmann::json RunStats::ToJson() const {
   }
   const double max_ms = latency_ms.empty() ? std::nan("") : *std::max_element(latency_ms.begin(), latency_ms.end());
   return {{"duration_s", duration_s},
+          {"shutdown_s", shutdown_s},
           {"frames",
            {{"captured", frames_captured},
             {"processed", frames_processed},
@@ -90,6 +103,7 @@ nlohmann::json RunStats::ToJson() const {
             {"recorder", recorder_errors}}},
           {"commands", {{"sent", commands_sent}, {"clamped", commands_clamped}}},
           {"control_max_gap_ms", control_max_gap_ms},
+          {"realtime_priority", realtime_priority},
           {"robot_link", link_counters}};
 }
 
@@ -409,10 +423,24 @@ RunStats Pipeline::Run() {
   s.start_ns = clock_->NowNs();
   s.heartbeat_ns = s.start_ns;
   s.control_running = true;
-  std::thread capture([this] { CaptureLoop(); });
-  std::thread process([this] { ProcessLoop(); });
-  std::thread watchdog([this] { WatchdogLoop(); });
-  ControlLoop();
+  const int priority = options_.realtime_priority;
+  std::mutex priority_mutex;
+  std::string refused;
+  auto with_priority = [&](auto loop) {
+    return [this, loop, priority, &priority_mutex, &refused] {
+      if (priority > 0) {
+        const std::string why = RaisePriority(priority);
+        std::lock_guard<std::mutex> lock(priority_mutex);
+        if (!why.empty()) refused = why;
+      }
+      (this->*loop)();
+    };
+  };
+  std::thread capture(with_priority(&Pipeline::CaptureLoop));
+  std::thread process(with_priority(&Pipeline::ProcessLoop));
+  std::thread watchdog(with_priority(&Pipeline::WatchdogLoop));
+  with_priority(&Pipeline::ControlLoop)();
+  const std::int64_t control_end_ns = clock_->NowNs();
   {
     std::lock_guard<std::mutex> lock(s.mutex);
     s.done = true;
@@ -434,13 +462,14 @@ RunStats Pipeline::Run() {
     s.stats.frames_unrecorded = recorder_->frames_left_out();
     s.stats.recorder_errors = recorder_->errors();
   }
-  const std::int64_t end_ns = clock_->NowNs();
-  s.stats.duration_s = NsToSeconds(end_ns - s.start_ns);
+  s.stats.duration_s = NsToSeconds(control_end_ns - s.start_ns);
+  s.stats.shutdown_s = NsToSeconds(clock_->NowNs() - control_end_ns);
   if (!s.stats.stops.empty() && s.stats.stops.back().end_s < 0 &&
       s.stats.stops.back().reason != s.stats.end_reason) {
     s.stats.stops.back().end_s = s.stats.duration_s;
   }
   s.stats.link_counters = link_->Counters();
+  s.stats.realtime_priority = priority == 0 ? "off" : refused.empty() ? fmt::format("SCHED_FIFO {}", priority) : refused;
   return s.stats;
 }
 

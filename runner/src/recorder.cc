@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -136,6 +138,9 @@ void Recorder::AddEvent(double t_s, const std::string& event, const std::string&
 }
 
 void Recorder::Loop() {
+  // Encoding and writing images is the heaviest work of a run and the least urgent: below
+  // the pipeline's threads (nice +10 for this thread only; Linux's setpriority on a tid).
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
   for (;;) {
     Item item;
     {

@@ -54,6 +54,10 @@ struct PipelineOptions {
   // lockstep simulator: its world waits for the runner, so a slow step harms nothing, and a
   // stop for it would make the run depend on the machine's load.
   bool wall_clock_safety = true;
+  // > 0: the capture, processing, control and watchdog threads run under SCHED_FIFO at this
+  // priority (1..99), so that other work on the machine cannot delay a stop; where the OS
+  // refuses (no CAP_SYS_NICE), they stay as they are and stats.json says so. 0: off.
+  int realtime_priority = 0;
   // Set by a signal handler (InstallStopSignals); null: none.
   const std::atomic<int>* stop_signal = nullptr;
   // Fault injection for tests: called on the control thread at each tick, after its
@@ -71,7 +75,8 @@ struct StopEvent {
 };
 
 struct RunStats {
-  double duration_s = 0.0;
+  double duration_s = 0.0;  // from the start to the end of the control loop
+  double shutdown_s = 0.0;  // then until every thread has joined and the recording is closed
   std::int64_t frames_captured = 0;
   std::int64_t frames_processed = 0;
   std::int64_t frames_dropped = 0;  // replaced by a newer frame before processing took them
@@ -90,6 +95,7 @@ struct RunStats {
   std::map<std::string, std::int64_t> link_counters;
   std::vector<std::string> recorder_errors;
   std::int64_t last_frame_seq = -1;
+  std::string realtime_priority;  // "off", "SCHED_FIFO N", or why it was refused
 
   // stats.json: frame rate, latency p50/p95/p99/max, dropped frames, stop events, ...
   nlohmann::json ToJson() const;

@@ -470,35 +470,43 @@ float Tracker::AffineResidue(const cv::Mat& I, const cv::Mat& J, cv::Point2f p_i
       // affine terms would absorb as a zoom, inflating the residue of good features.
       SolveGainBias(GainModel::kMeanStd, mi, {s / area, s2 / area}, &alpha, &beta);
     }
-    // a = sum row * (alpha J(W) + beta - I): the inverse-compositional error of Eq. (A.21).
-    Eigen::Matrix<float, 6, 1> a = Eigen::Matrix<float, 6, 1>::Zero();
-    float abs_sum = 0.0f;
-    for (int j = 0; j < w; ++j) {
-      const float* ip = i_patch_.data() + (j + 1) * n + 1;
-      const float* jp = warped + j * w;
-      const float y = static_cast<float>(j - h);
-      for (int i = 0; i < w; ++i) {
-        const std::size_t g = static_cast<std::size_t>(j * w + i);
-        const float x = static_cast<float>(i - h);
-        const float e = alpha * jp[i] + beta - ip[i];
-        abs_sum += std::abs(e);
-        const float ex = i_gx_[g] * e, ey = i_gy_[g] * e;
-        a[0] += x * ex;
-        a[1] += y * ex;
-        a[2] += x * ey;
-        a[3] += y * ey;
-        a[4] += ex;
-        a[5] += ey;
+    // a = sum row * (alpha J(W) + beta - I): the inverse-compositional error of Eq. (A.21),
+    // from the gradients of I's window; `gradients` says whether they are computed yet.
+    auto accumulate = [&](bool gradients) {
+      Eigen::Matrix<float, 6, 1> acc = Eigen::Matrix<float, 6, 1>::Zero();
+      float sum = 0.0f;
+      for (int j = 0; j < w; ++j) {
+        const float* ip = i_patch_.data() + (j + 1) * n + 1;
+        const float* jp = warped + j * w;
+        const float y = static_cast<float>(j - h);
+        for (int i = 0; i < w; ++i) {
+          const float e = alpha * jp[i] + beta - ip[i];
+          sum += std::abs(e);
+          if (!gradients) continue;
+          const std::size_t g = static_cast<std::size_t>(j * w + i);
+          const float x = static_cast<float>(i - h);
+          const float ex = i_gx_[g] * e, ey = i_gy_[g] * e;
+          acc[0] += x * ex;
+          acc[1] += y * ex;
+          acc[2] += x * ey;
+          acc[3] += y * ey;
+          acc[4] += ex;
+          acc[5] += ey;
+        }
       }
-    }
+      return std::pair{acc, sum};
+    };
     // The affine model contains the translation one, so the residue can only go down from
     // the first iterate: a window that already passes needs no affine fit. The decision
-    // is the same as after a full fit; the fit runs only for windows that might fail.
+    // is the same as after a full fit; the fit (and the gradients it needs) runs only for
+    // windows that might fail.
+    auto [a, abs_sum] = accumulate(/*gradients=*/it > 0);
     residue = std::min(residue, abs_sum / static_cast<float>(area));
     if (residue <= options_.max_residue) break;
     if (it == 0) {
       PatchGradients<0>(i_patch_.data(), n, i_gx_.data(), i_gy_.data());
       BuildAffineNormalMatrix(i_gx_.data(), i_gy_.data(), w, &ldlt);
+      a = accumulate(/*gradients=*/true).first;
     }
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::Matrix<float, 6, 1> z = ldlt.solve(a);

@@ -4,6 +4,7 @@ add_executable(otsv
   main.cc
   bench_commands.cc
   eval_commands.cc
+  eval_person_command.cc
   report_commands.cc
   run_commands.cc
   sim_commands.cc

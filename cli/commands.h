@@ -42,6 +42,7 @@ void AddReportCommand(CLI::App* app, CommandTable* table);
 void AddVersionCommand(CLI::App* app, CommandTable* table);
 void AddSimDoorsDbCommand(CLI::App* sim, CommandTable* table);
 void AddSimPersonCommand(CLI::App* sim, CommandTable* table);
+void AddEvalPersonCommand(CLI::App* app, CommandTable* table);  // after AddEvalCommands
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

@@ -2,7 +2,7 @@
 # packages installed by scripts/setup; each gives an imported target.
 
 find_package(OpenCV 4.6 REQUIRED
-             COMPONENTS core imgproc imgcodecs video features2d calib3d objdetect ximgproc)
+             COMPONENTS core imgproc imgcodecs video features2d calib3d objdetect ximgproc tracking)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)               # Eigen3::Eigen
 find_package(Ceres 2.1 REQUIRED)                          # Ceres::ceres
 find_package(OpenImageIO 2.4 REQUIRED)                    # OpenImageIO::OpenImageIO

@@ -2,7 +2,8 @@
 otsv_add_library(eval
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include"
   SOURCES src/output.cc src/klt_bench.cc src/pathfollow.cc src/pathfollow_grief.cc
-  DEPS otsv::base otsv::klt otsv::image otsv::datasets otsv::pathfollow otsv::sim
+          src/tracking_metrics.cc src/person.cc src/person_baselines.cc src/person_sim.cc
+  DEPS otsv::base otsv::klt otsv::image otsv::datasets otsv::pathfollow otsv::person otsv::sim
        nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt opencv_video opencv_imgproc opencv_features2d Threads::Threads
+  PRIVATE_DEPS fmt::fmt opencv_video opencv_tracking opencv_imgproc opencv_features2d Threads::Threads
                GeographicLib::GeographicLib)

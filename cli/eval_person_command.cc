@@ -1,0 +1,90 @@
+// otsv eval person: BSFS stereo person following (Ch. 4, issue 6).
+//   otsv eval person --seq DIR --out OUT            open loop on a stereo sequence with truth
+//   otsv eval person --otb DIR --out OUT            OTB mono sequences and stored results
+//   otsv eval person --sim person_follow --trials 10 --seed S --out DIR [--jobs N]   closed loop
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "otsv/eval/person.h"
+
+namespace otsv::cli {
+namespace {
+
+struct PersonArgs {
+  std::string seq_dir, otb_dir, scenario, out_dir;
+  eval::PersonSimOptions sim;
+  std::string cascade = person::DefaultFaceCascadePath().string();
+  bool no_face = false;
+  bool quiet = false;
+};
+
+int RunPerson(const PersonArgs& a) {
+  const int modes = !a.seq_dir.empty() + !a.otb_dir.empty() + !a.scenario.empty();
+  if (modes != 1) throw UsageError("eval person: give exactly one of --seq DIR, --otb DIR and --sim person_follow");
+  std::ostream* progress = a.quiet ? nullptr : &std::cerr;
+  eval::PersonEvalResult r;
+  std::string error;
+  if (!a.otb_dir.empty()) {
+    eval::PersonOtbOptions o;
+    o.progress = progress;
+    if (!o.Check(&error)) throw UsageError(error);
+    r = eval::RunPersonOtbEval(a.otb_dir, o, a.out_dir);
+  } else {
+    person::BsfsOptions bsfs;
+    bsfs.use_face = !a.no_face;
+    bsfs.face.cascade_path = a.cascade;
+    if (bsfs.use_face && a.cascade.empty()) throw UsageError("--cascade: the face cascade path is empty");
+    if (!a.seq_dir.empty()) {
+      eval::PersonSeqOptions o;
+      o.bsfs = bsfs;
+      o.progress = progress;
+      if (!o.Check(&error)) throw UsageError(error);
+      r = eval::RunPersonSeqEval(a.seq_dir, o, a.out_dir);
+    } else {
+      eval::PersonSimOptions o = a.sim;
+      o.scenario = a.scenario;
+      o.bsfs = bsfs;
+      o.progress = progress;
+      if (!o.Check(&error)) throw UsageError(error);
+      r = eval::RunPersonSimEval(o, a.out_dir);
+    }
+  }
+  std::cout << r.BriefReport() << "wrote " << a.out_dir << "/summary.json\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
+  CLI::App* eval = app->get_subcommand("eval");
+  CLI::App* cmd = eval->add_subcommand("person", "BSFS stereo person following (Ch. 4)");
+  cmd->footer(
+      "--seq: open loop on a stereo sequence with ground truth (otsv sim person output): BSFS beside OpenCV "
+      "CamShift, KCF and CSRT from the first ground-truth box; trackers.csv, frames.csv, summary.json. "
+      "--otb: the same on OTB mono sequences (BSFS tracking mode, motion only) with the stored STRUCK, MEEM "
+      "and MUSTer results. --sim person_follow: closed loop, the robot driven by BSFS; trials.csv, "
+      "trial_NN.csv, summary.json.");
+  auto a = std::make_shared<PersonArgs>();
+  cmd->add_option("--seq", a->seq_dir, "Stereo sequence folder (run.json, frames.csv, person.csv)")->type_name("DIR");
+  cmd->add_option("--otb", a->otb_dir, "OTB folder: sequences and reference_results/ (DATA/person/otb)")
+      ->type_name("DIR");
+  cmd->add_option("--sim", a->scenario, "Closed loop in this scenario (person_follow)");
+  cmd->add_option("--out", a->out_dir, "Output folder")->required()->type_name("DIR");
+  cmd->add_option("--trials", a->sim.trials, "--sim: trials")->capture_default_str();
+  cmd->add_option("--seed", a->sim.seed, "--sim: seed of trial 0 (trial t uses seed + t)")->capture_default_str();
+  cmd->add_option("--duration-s", a->sim.duration_s, "--sim: simulated seconds per trial")->capture_default_str();
+  cmd->add_option("--walkers", a->sim.other_walkers, "--sim: other people walking around")->capture_default_str();
+  cmd->add_option("--follow-distance", a->sim.follow_distance_m, "--sim: success needs the person within this, m")
+      ->capture_default_str();
+  cmd->add_option("--jobs", a->sim.jobs, "--sim: trials in parallel (results do not depend on it)")
+      ->capture_default_str();
+  cmd->add_option("--cascade", a->cascade, "Haar face cascade (Debian opencv-data)")->capture_default_str();
+  cmd->add_flag("--no-face", a->no_face, "BSFS without the face detector");
+  cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
+  table->Add(cmd, [a] { return RunPerson(*a); });
+}
+
+}  // namespace otsv::cli

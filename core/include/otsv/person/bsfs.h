@@ -1,0 +1,183 @@
+#pragma once
+
+// Binocular Sparse Feature Segmentation (BSFS, Ch. 4): the person follower.
+//
+//   BsfsTracker bsfs(options);
+//   for each stereo pair: BsfsFrame out = bsfs.Process(left, right);   // track + command
+//
+// Modes (Fig. 4.1, 4.5):
+//   detection: features selected over the left image and matched into the right one
+//     (Sec. 4.2) are tracked to the next frame and matched again, and the three steps of
+//     Sec. 4.3 segment the person from (x, y, d) in both frames. Enough person features:
+//     tracking. Some, but too few: waiting (the person stands still and step 2 takes the
+//     features for background; the robot waits until enough are found, Fig. 4.5).
+//   tracking: the person's features are tracked frame to frame in the left image (KLT) and
+//     matched into the right one; features whose disparity leaves the person's by more
+//     than epsilon_d are dropped (Sec. 4.4); with too few left, back to detection.
+// In both modes the face detector runs every face_interval frames; a face gives the
+// person's disparity when there is none yet, and features outside the body box below it
+// are discarded (Sec. 4.3).
+//
+// Additions of ours, each an option: in tracking mode, new features are selected inside
+// the person's box and kept when their disparity is the person's (top_up), so that the
+// feature set is renewed as the person turns; and Initialize(box) starts tracking from a
+// given box (the OTB protocol used by the open-loop eval, which initialises every tracker
+// from the first ground-truth box).
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "otsv/image/pyramid.h"
+#include "otsv/klt/feature_selector.h"
+#include "otsv/klt/tracker.h"
+#include "otsv/person/control.h"
+#include "otsv/person/face_detector.h"
+#include "otsv/person/segmentation.h"
+#include "otsv/person/stereo_disparity.h"
+
+namespace otsv::person {
+
+enum class Mode : std::uint8_t { kDetection, kWaiting, kTracking };
+std::string_view ToString(Mode mode);
+
+struct BsfsOptions {
+  StereoOptions stereo;
+  SegmentationOptions segmentation;
+  ControlOptions control;
+  klt::TrackerOptions tracker;  // frame to frame in the left image (Sec. 4.4)
+  klt::SelectorOptions detection_selector = [] {
+    klt::SelectorOptions s;
+    s.max_features = 150;
+    s.min_distance_px = 8.0;
+    return s;
+  }();
+  // Person features needed to leave detection for tracking ("exceeds a threshold").
+  int detect_min_features = 12;
+  // Tracking gives up below this many features ("a significant number ... lost").
+  int track_min_features = 6;
+  // ...or when fewer than this share of the features it started from are left, unless
+  // top_up renews them.
+  double track_min_fraction = 0.25;
+  // Ours: renew the person's features every top_up_interval frames.
+  bool top_up = true;
+  int top_up_interval = 3;
+  int max_person_features = 80;
+  // Tracking mode: keep only the features that follow the dominant affine motion of the
+  // person's features (step 3 of Sec. 4.3 applied while tracking); for one camera, where no
+  // disparity gate exists. Tolerance in pixels (legs and arms move unlike the torso).
+  bool track_motion_check = false;
+  double track_motion_epsilon_px = 3.0;
+  klt::SelectorOptions top_up_selector = [] {
+    klt::SelectorOptions s;
+    s.max_features = 80;
+    s.min_distance_px = 5.0;
+    s.min_eigenvalue = 10.0;
+    return s;
+  }();
+  // The face detector (Sec. 4.3); off: motion and disparity only (e.g. one camera).
+  bool use_face = true;
+  int face_interval = 10;  // frames ("applied at constant intervals")
+  FaceDetectorOptions face;
+  // The box reported around the person's features: the trimmed extent (these quantiles)
+  // widened by a margin in pixels.
+  double box_quantile = 0.05;
+  double box_margin_px = 6.0;
+
+  bool Check(std::string* error) const;
+};
+
+// What BSFS knows of the person in a frame (DESIGN.md's PersonTrack).
+struct PersonTrack {
+  Mode mode = Mode::kDetection;
+  bool found = false;           // tracking: a person box and disparity
+  cv::Rect2d box;               // left image, pixels; empty when not found
+  double disparity_px = 0.0;    // d~
+  int features_kept = 0;        // person features after this frame
+  bool face_seen = false;       // the face detector ran and found a face this frame
+  std::vector<cv::Point2f> features;  // the person's features (left image)
+};
+
+struct BsfsFrame {
+  PersonTrack track;
+  Command command;
+};
+
+class BsfsTracker {
+ public:
+  // Throws InputError when the options fail Check() or the face cascade cannot be loaded.
+  explicit BsfsTracker(const BsfsOptions& options);
+  ~BsfsTracker();
+
+  // One stereo pair (8-bit grey or BGR, the same size). Throws InputError when the sizes
+  // differ or an image is empty.
+  BsfsFrame Process(const cv::Mat& left, const cv::Mat& right);
+  // Starts tracking from `box` in this pair's left image (the person's disparity is the
+  // median of the box's matched features).
+  BsfsFrame Initialize(const cv::Mat& left, const cv::Mat& right, const cv::Rect2d& box);
+
+  // One camera only (Sec. 4.3 without disparity: the "motion only" tracking mode used on
+  // mono video): every feature gets disparity 0 and the disparity gate passes all.
+  BsfsFrame ProcessMono(const cv::Mat& gray);
+  BsfsFrame InitializeMono(const cv::Mat& gray, const cv::Rect2d& box);
+
+  Mode mode() const { return mode_; }
+  const BsfsOptions& options() const { return options_; }
+  int frame_index() const { return frame_; }
+
+ private:
+  struct Feature {
+    cv::Point2f pt;
+    float d = 0.0f;
+  };
+  void Prepare(const cv::Mat& left, const cv::Mat* right);
+  void MatchStereo(std::vector<Feature>* features);
+  std::vector<Feature> SelectAndMatch(const klt::SelectorOptions& selector, const cv::Mat& mask,
+                                      const std::vector<cv::Point2f>& existing);
+  void TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions);
+  void DetectStep();
+  void TrackStep();
+  void ApplyFace();
+  void StartTracking(std::vector<Feature> features, const cv::Rect2d& box);
+  void InitializeFrom(const cv::Rect2d& box);
+  BsfsFrame Output();
+  cv::Rect2d BoxOf(const std::vector<Feature>& features) const;
+  double MedianDisparity(const std::vector<Feature>& features) const;
+
+  BsfsOptions options_;
+  StereoMatcher stereo_;
+  klt::Tracker tracker_;
+  std::unique_ptr<FaceDetector> face_;
+  bool stereo_input_ = true;
+
+  image::Pyramid left_, right_, prev_left_;
+  cv::Mat gray_left_, gray_right_;
+  bool have_prev_ = false;
+  int frame_ = -1;
+
+  Mode mode_ = Mode::kDetection;
+  std::vector<Feature> person_;     // tracking: the person's features
+  std::vector<Feature> detection_;  // detection: the previous frame's features
+  int track_start_count_ = 0;
+  std::optional<double> person_d_;
+  double person_x_ = 0.0;
+  bool face_seen_ = false;
+  bool face_started_ = false;  // this frame's face started tracking
+  std::optional<cv::Rect2d> body_box_;  // from this frame's face
+  // Tracking: the person's box (unclipped), and its size at disparity box_d_.
+  cv::Rect2d box_;
+  cv::Size2d box_size_;
+  double box_d_ = 0.0;
+  // Scratch.
+  std::vector<StereoMatch> matches_;
+  std::vector<klt::TrackResult> track_results_;
+  std::vector<cv::Point2f> pts_;
+};
+
+}  // namespace otsv::person

@@ -1,0 +1,413 @@
+#include "otsv/person/bsfs.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "otsv/base/error.h"
+
+namespace otsv::person {
+
+std::string_view ToString(Mode mode) {
+  switch (mode) {
+    case Mode::kDetection: return "detection";
+    case Mode::kWaiting: return "waiting";
+    case Mode::kTracking: return "tracking";
+  }
+  return "?";
+}
+
+bool BsfsOptions::Check(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!stereo.Check(error) || !segmentation.Check(error) || !control.Check(error) || !tracker.Check(error) ||
+      !detection_selector.Check(error) || !top_up_selector.Check(error)) {
+    return false;
+  }
+  if (detect_min_features < 1 || track_min_features < 1) return fail("feature thresholds must be >= 1");
+  if (!(track_min_fraction >= 0 && track_min_fraction <= 1)) return fail("track_min_fraction must be in [0, 1]");
+  if (top_up_interval < 1 || face_interval < 1) return fail("intervals must be >= 1 frame");
+  if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
+  if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
+  if (use_face && !face.Check(error)) return false;
+  return true;
+}
+
+namespace {
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+cv::Mat BoxMask(const cv::Size& size, const cv::Rect2d& box) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
+  const cv::Rect r = cv::Rect(box) & cv::Rect(0, 0, size.width, size.height);
+  if (r.area() > 0) mask(r).setTo(255);
+  return mask;
+}
+
+void ToGray(const cv::Mat& in, cv::Mat* out, const char* which) {
+  if (in.empty()) throw InputError(std::string("bsfs: the ") + which + " image is empty");
+  if (in.type() == CV_8UC1) {
+    *out = in;
+  } else if (in.type() == CV_8UC3) {
+    cv::cvtColor(in, *out, cv::COLOR_BGR2GRAY);
+  } else {
+    throw InputError(std::string("bsfs: the ") + which + " image is not 8-bit grey or BGR");
+  }
+}
+
+}  // namespace
+
+BsfsTracker::BsfsTracker(const BsfsOptions& options)
+    : options_(options), stereo_(options.stereo), tracker_(options.tracker) {
+  std::string error;
+  if (!options_.Check(&error)) throw InputError("bsfs options: " + error);
+  if (options_.use_face) face_ = std::make_unique<FaceDetector>(options_.face);
+}
+
+BsfsTracker::~BsfsTracker() = default;
+
+void BsfsTracker::Prepare(const cv::Mat& left, const cv::Mat* right) {
+  ToGray(left, &gray_left_, "left");
+  if (right != nullptr) {
+    ToGray(*right, &gray_right_, "right");
+    if (left.size() != right->size()) {
+      throw InputError("bsfs: left and right images differ in size (" + std::to_string(left.cols) + "x" +
+                       std::to_string(left.rows) + " and " + std::to_string(right->cols) + "x" +
+                       std::to_string(right->rows) + ")");
+    }
+  }
+  if (left_.num_levels() > 0 && gray_left_.size() != left_.level(0).size()) {
+    throw InputError("bsfs: the image size changed between frames");
+  }
+  stereo_input_ = right != nullptr;
+  std::swap(prev_left_, left_);
+  const int levels = std::max(options_.tracker.pyramid_levels, options_.stereo.tracker.pyramid_levels);
+  left_.Build(gray_left_, levels);
+  if (stereo_input_) right_.Build(gray_right_, levels);
+  ++frame_;
+  face_seen_ = false;
+  body_box_.reset();
+}
+
+void BsfsTracker::MatchStereo(std::vector<Feature>* features) {
+  if (!stereo_input_) {
+    for (Feature& f : *features) f.d = 0.0f;
+    return;
+  }
+  pts_.clear();
+  for (const Feature& f : *features) pts_.push_back(f.pt);
+  stereo_.Match(left_, right_, pts_, &matches_);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < features->size(); ++i) {
+    if (!matches_[i].ok) continue;
+    (*features)[k] = (*features)[i];
+    (*features)[k++].d = matches_[i].disparity_px;
+  }
+  features->resize(k);
+}
+
+std::vector<BsfsTracker::Feature> BsfsTracker::SelectAndMatch(const klt::SelectorOptions& selector,
+                                                              const cv::Mat& mask,
+                                                              const std::vector<cv::Point2f>& existing) {
+  std::vector<Feature> out;
+  for (const klt::SelectedFeature& s : klt::SelectFeatures(gray_left_, selector, existing, mask)) {
+    out.push_back({s.pt, 0.0f});
+  }
+  MatchStereo(&out);
+  return out;
+}
+
+void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions) {
+  motions->clear();
+  pts_.clear();
+  for (const Feature& f : *features) pts_.push_back(f.pt);
+  track_results_.resize(pts_.size());
+  tracker_.Track(prev_left_, left_, pts_, track_results_);
+  std::vector<Feature> moved, before;
+  for (std::size_t i = 0; i < features->size(); ++i) {
+    if (track_results_[i].status != klt::TrackStatus::kTracked) continue;
+    moved.push_back({track_results_[i].pt, 0.0f});
+    before.push_back((*features)[i]);
+  }
+  // Disparity at the new positions (Sec. 4.2), keeping the features that pass the check.
+  std::vector<Feature> matched = moved;
+  if (stereo_input_) {
+    pts_.clear();
+    for (const Feature& f : moved) pts_.push_back(f.pt);
+    stereo_.Match(left_, right_, pts_, &matches_);
+  }
+  features->clear();
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    if (stereo_input_ && !matches_[i].ok) continue;
+    Feature f = moved[i];
+    f.d = stereo_input_ ? matches_[i].disparity_px : 0.0f;
+    features->push_back(f);
+    motions->push_back({Eigen::Vector3d(before[i].pt.x, before[i].pt.y, before[i].d),
+                        Eigen::Vector3d(f.pt.x, f.pt.y, f.d)});
+  }
+}
+
+double BsfsTracker::MedianDisparity(const std::vector<Feature>& features) const {
+  std::vector<double> d;
+  for (const Feature& f : features) d.push_back(f.d);
+  return Quantile(std::move(d), 0.5);
+}
+
+cv::Rect2d BsfsTracker::BoxOf(const std::vector<Feature>& features) const {
+  if (features.empty()) return {};
+  std::vector<double> xs, ys;
+  for (const Feature& f : features) xs.push_back(f.pt.x), ys.push_back(f.pt.y);
+  const double q = options_.box_quantile, m = options_.box_margin_px;
+  const double x0 = Quantile(xs, q) - m, x1 = Quantile(xs, 1 - q) + m;
+  const double y0 = Quantile(ys, q) - m, y1 = Quantile(ys, 1 - q) + m;
+  return cv::Rect2d(x0, y0, x1 - x0, y1 - y0) & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
+}
+
+void BsfsTracker::ApplyFace() {
+  const std::vector<cv::Rect> faces = face_->Detect(gray_left_);
+  if (faces.empty()) return;
+  // The face nearest the person's last position, or the largest one without a person.
+  const cv::Rect* best = &faces.front();
+  for (const cv::Rect& f : faces) {
+    const double cx = f.x + 0.5 * f.width, best_cx = best->x + 0.5 * best->width;
+    const bool better = person_d_ ? std::abs(cx - person_x_) < std::abs(best_cx - person_x_) : f.area() > best->area();
+    if (better) best = &f;
+  }
+  face_seen_ = true;
+  body_box_ = face_->BodyBox(*best, gray_left_.size());
+  if (mode_ != Mode::kTracking && body_box_->area() > 0) {
+    // Initialisation from the face (Sec. 4.3): the body below it gives the person's
+    // disparity; when enough of its features agree on it, tracking starts from them.
+    const std::vector<Feature> body = SelectAndMatch(options_.top_up_selector, BoxMask(gray_left_.size(), *body_box_), {});
+    if (static_cast<int>(body.size()) < options_.track_min_features) return;
+    const double d = MedianDisparity(body);
+    const double eps = options_.segmentation.EpsilonD(d);
+    std::vector<Feature> agree;
+    for (const Feature& f : body) {
+      if (!stereo_input_ || std::abs(f.d - d) <= eps) agree.push_back(f);
+    }
+    person_d_ = d;
+    person_x_ = body_box_->x + 0.5 * body_box_->width;
+    if (static_cast<int>(agree.size()) >= options_.detect_min_features) {
+      const cv::Rect2d box = *body_box_;
+      StartTracking(std::move(agree), box);
+      face_started_ = true;
+    }
+  }
+}
+
+void BsfsTracker::StartTracking(std::vector<Feature> features, const cv::Rect2d& box) {
+  person_ = std::move(features);
+  box_ = box;
+  person_x_ = box.x + 0.5 * box.width;
+  track_start_count_ = static_cast<int>(person_.size());
+  person_d_ = MedianDisparity(person_);
+  box_d_ = *person_d_;
+  box_size_ = box.size();
+  mode_ = Mode::kTracking;
+  detection_.clear();
+}
+
+void BsfsTracker::DetectStep() {
+  std::vector<FeatureMotion> motions;
+  if (have_prev_ && !detection_.empty()) {
+    std::vector<Feature> feats = detection_;
+    TrackTemporal(&feats, &motions);
+    SegmentationInput in;
+    in.motions = motions;
+    in.person_disparity_px = person_d_;
+    in.previous_x_px = person_d_ ? person_x_ : 0.5 * gray_left_.cols;
+    const SegmentationResult seg = SegmentPerson(in, options_.segmentation);
+    std::vector<Feature> person;
+    for (int i : seg.person) {
+      const Feature& f = feats[static_cast<std::size_t>(i)];
+      if (body_box_ && !body_box_->contains(cv::Point2d(f.pt.x, f.pt.y))) continue;
+      person.push_back(f);
+    }
+    if (static_cast<int>(person.size()) >= options_.detect_min_features) {
+      const cv::Rect2d box = BoxOf(person);
+      StartTracking(std::move(person), box);
+      return;
+    }
+    mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
+  }
+  detection_ = SelectAndMatch(options_.detection_selector, cv::Mat(), {});
+}
+
+void BsfsTracker::TrackStep() {
+  std::vector<FeatureMotion> motions;
+  TrackTemporal(&person_, &motions);
+  // Sec. 4.4: features whose disparity leaves the person's are dropped; and those outside
+  // the body box below a face (Sec. 4.3).
+  const double eps = options_.segmentation.EpsilonD(person_d_.value_or(0.0));
+  std::vector<Feature> kept;
+  std::vector<FeatureMotion> kept_motions;
+  for (std::size_t i = 0; i < person_.size(); ++i) {
+    const Feature& f = person_[i];
+    if (stereo_input_ && std::abs(f.d - *person_d_) > eps) continue;
+    if (body_box_ && !body_box_->contains(cv::Point2d(f.pt.x, f.pt.y))) continue;
+    kept.push_back(f);
+    kept_motions.push_back(motions[i]);
+  }
+  if (options_.track_motion_check && static_cast<int>(kept.size()) >= 2 * options_.segmentation.ransac.sample_size) {
+    // The person's own motion (Step 3 of Sec. 4.3) among the tracked features: those that
+    // move otherwise (onto the background) are dropped.
+    std::vector<int> all(kept.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    RansacOptions ro = options_.segmentation.ransac;
+    ro.epsilon_h = options_.track_motion_epsilon_px;
+    const RansacResult r = RansacAffine3(kept_motions, all, ro);
+    if (r.found && r.inliers.size() * 2 >= kept.size()) {
+      std::vector<Feature> in;
+      std::vector<FeatureMotion> in_motions;
+      for (int i : r.inliers) {
+        in.push_back(kept[static_cast<std::size_t>(i)]);
+        in_motions.push_back(kept_motions[static_cast<std::size_t>(i)]);
+      }
+      kept = std::move(in);
+      kept_motions = std::move(in_motions);
+    }
+  }
+  // The box moves with the median displacement of the kept features (new features added
+  // by top_up do not shift it) and, with two cameras, scales with the person's disparity
+  // (image size is inversely proportional to depth, as disparity is).
+  std::vector<double> dx, dy;
+  for (const FeatureMotion& m : kept_motions) {
+    dx.push_back(m.cur.x() - m.prev.x());
+    dy.push_back(m.cur.y() - m.prev.y());
+  }
+  person_ = std::move(kept);
+  const bool too_few = static_cast<int>(person_.size()) < options_.track_min_features ||
+                       (!options_.top_up && person_.size() < options_.track_min_fraction * track_start_count_);
+  if (too_few) {
+    // Lost: back to detection, with the person's last disparity and position as the prior.
+    mode_ = Mode::kDetection;
+    person_.clear();
+    detection_ = SelectAndMatch(options_.detection_selector, cv::Mat(), {});
+    return;
+  }
+  if (stereo_input_) person_d_ = MedianDisparity(person_);
+  {
+    double cx = box_.x + 0.5 * box_.width + Quantile(dx, 0.5);
+    const double cy = box_.y + 0.5 * box_.height + Quantile(dy, 0.5);
+    if (stereo_input_ && static_cast<int>(person_.size()) >= options_.detect_min_features) {
+      // Horizontally, the middle of the features' trimmed extent: they all have the
+      // person's disparity, and median flow alone drifts as features slide off the body.
+      const cv::Rect2d extent = BoxOf(person_);
+      cx = extent.x + 0.5 * extent.width;
+    }
+    const double s = stereo_input_ && box_d_ > 0 ? std::clamp(*person_d_ / box_d_, 0.25, 4.0) : 1.0;
+    box_ = cv::Rect2d(cx - 0.5 * s * box_size_.width, cy - 0.5 * s * box_size_.height, s * box_size_.width,
+                      s * box_size_.height);
+  }
+  const cv::Rect2d box = box_;
+  person_x_ = box.x + 0.5 * box.width;
+  if (options_.top_up && frame_ % options_.top_up_interval == 0 &&
+      static_cast<int>(person_.size()) < options_.max_person_features) {
+    const cv::Rect2d inner = box & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
+    if (inner.area() >= 1) {
+      cv::Mat mask = cv::Mat::zeros(gray_left_.size(), CV_8UC1);
+      mask(cv::Rect(inner)).setTo(255);
+      std::vector<cv::Point2f> existing;
+      for (const Feature& f : person_) existing.push_back(f.pt);
+      for (const Feature& f : SelectAndMatch(options_.top_up_selector, mask, existing)) {
+        if (static_cast<int>(person_.size()) >= options_.max_person_features) break;
+        if (stereo_input_ && std::abs(f.d - *person_d_) > 0.5 * eps) continue;
+        person_.push_back(f);
+      }
+    }
+  }
+}
+
+BsfsFrame BsfsTracker::Output() {
+  BsfsFrame out;
+  PersonTrack& t = out.track;
+  t.mode = mode_;
+  t.found = mode_ == Mode::kTracking;
+  t.face_seen = face_seen_;
+  if (t.found) {
+    t.box = box_ & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
+    t.disparity_px = person_d_.value_or(0.0);
+    t.features_kept = static_cast<int>(person_.size());
+    for (const Feature& f : person_) t.features.push_back(f.pt);
+  }
+  const double p = t.box.x + 0.5 * t.box.width - 0.5 * gray_left_.cols;
+  out.command = PersonCommand(p, t.disparity_px, !t.found, options_.control);
+  return out;
+}
+
+BsfsFrame BsfsTracker::Process(const cv::Mat& left, const cv::Mat& right) {
+  Prepare(left, &right);
+  face_started_ = false;
+  if (options_.use_face && frame_ % options_.face_interval == 0) ApplyFace();
+  if (face_started_) {
+    // Tracking starts from the face's body box in this frame.
+  } else if (mode_ == Mode::kTracking && have_prev_) {
+    TrackStep();
+  } else {
+    DetectStep();
+  }
+  have_prev_ = true;
+  return Output();
+}
+
+BsfsFrame BsfsTracker::ProcessMono(const cv::Mat& gray) {
+  Prepare(gray, nullptr);
+  if (mode_ == Mode::kTracking && have_prev_) {
+    TrackStep();
+  } else {
+    DetectStep();
+  }
+  have_prev_ = true;
+  return Output();
+}
+
+BsfsFrame BsfsTracker::Initialize(const cv::Mat& left, const cv::Mat& right, const cv::Rect2d& box) {
+  Prepare(left, &right);
+  InitializeFrom(box);
+  have_prev_ = true;
+  return Output();
+}
+
+BsfsFrame BsfsTracker::InitializeMono(const cv::Mat& gray, const cv::Rect2d& box) {
+  Prepare(gray, nullptr);
+  InitializeFrom(box);
+  have_prev_ = true;
+  return Output();
+}
+
+void BsfsTracker::InitializeFrom(const cv::Rect2d& box) {
+  klt::SelectorOptions sel = options_.top_up_selector;
+  sel.max_features = options_.max_person_features;
+  std::vector<Feature> feats = SelectAndMatch(sel, BoxMask(gray_left_.size(), box), {});
+  if (feats.empty()) {
+    mode_ = Mode::kDetection;
+    return;
+  }
+  if (stereo_input_) {
+    // The person's disparity: the median over the box's central half, where the body is.
+    std::vector<Feature> centre;
+    for (const Feature& f : feats) {
+      if (std::abs(f.pt.x - (box.x + 0.5 * box.width)) <= 0.25 * box.width) centre.push_back(f);
+    }
+    const double d = MedianDisparity(centre.empty() ? feats : centre);
+    const double eps = options_.segmentation.EpsilonD(d);
+    std::erase_if(feats, [&](const Feature& f) { return std::abs(f.d - d) > eps; });
+  }
+  if (feats.empty()) {
+    mode_ = Mode::kDetection;
+    return;
+  }
+  StartTracking(std::move(feats), box);
+}
+
+}  // namespace otsv::person

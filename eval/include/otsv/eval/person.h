@@ -1,0 +1,90 @@
+#pragma once
+
+// `otsv eval person` (issue 6): BSFS stereo person following (Ch. 4), measured
+//   --seq DIR:  open loop on a stereo sequence with ground truth (`otsv sim person` output,
+//               or any folder in that format): BSFS beside OpenCV CamShift (the
+//               dissertation's comparison, Sec. 4.5), KCF and CSRT, all initialised from the
+//               first ground-truth box, on the left images; OTB-style metrics
+//               (tracking_metrics.h);
+//   --otb DIR:  the same metrics on OTB's mono sequences (BSFS's tracking mode on one camera,
+//               motion only, the three baselines, and the stored STRUCK / MEEM / MUSTer
+//               results);
+//   --sim person_follow: closed loop, the robot driven by the BSFS command (Eq. 4.5)
+//               through the simulator's stereo rig (Sec. 4.5's trials).
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "otsv/eval/output.h"
+#include "otsv/person/bsfs.h"
+
+namespace otsv::eval {
+
+// The OpenCV trackers run beside BSFS.
+std::vector<std::string> PersonBaselineNames();  // camshift, kcf, csrt
+
+struct PersonSeqOptions {
+  person::BsfsOptions bsfs;
+  std::vector<std::string> baselines = PersonBaselineNames();
+  // Also run BSFS without the first box: it finds the person itself (face, motion).
+  bool bsfs_auto = true;
+  std::ostream* progress = nullptr;
+  bool Check(std::string* error) const;
+};
+
+struct PersonOtbOptions {
+  person::BsfsOptions bsfs = [] {
+    person::BsfsOptions o;
+    o.use_face = false;            // a couple walking: not the face of one person
+    o.track_motion_check = true;   // one camera: motion only
+    return o;
+  }();
+  std::vector<std::string> baselines = PersonBaselineNames();
+  std::vector<std::string> references = {"STRUCK", "MEEM", "MUSTer"};
+  std::ostream* progress = nullptr;
+  bool Check(std::string* error) const;
+};
+
+struct PersonSimOptions {
+  std::string scenario = "person_follow";
+  int trials = 10;
+  std::uint32_t seed = 1;
+  double duration_s = 300.0;  // Sec. 4.5: "approximately five minutes"
+  int other_walkers = 3;
+  int width_px = 320;
+  int height_px = 240;
+  person::BsfsOptions bsfs;
+  // Success (ours; Sec. 4.5 gives none): the person's torso never leaves the left image,
+  // nor the person the following distance, for longer than lost_timeout_s at a time.
+  double follow_distance_m = 4.0;
+  double lost_timeout_s = 2.0;
+  // Every this many frames a line of trial_NN.csv.
+  int log_every = 10;
+  int jobs = 1;  // trials in parallel; the results do not depend on it
+  std::ostream* progress = nullptr;
+  bool Check(std::string* error) const;
+};
+
+struct PersonEvalResult {
+  Summary summary;
+  CsvTable table{{}};
+  std::string BriefReport() const;
+};
+
+// Writes trackers.csv (one row per tracker), frames.csv (per frame and tracker) and
+// summary.json into out_dir. Throws InputError for a bad sequence (a missing right frame,
+// left and right images of different sizes, person.csv with fewer lines than frames).
+PersonEvalResult RunPersonSeqEval(const std::filesystem::path& seq_dir, const PersonSeqOptions& options,
+                                  const std::filesystem::path& out_dir);
+
+// `otb_dir` holds sequence folders and reference_results/ (a data root's person/otb).
+PersonEvalResult RunPersonOtbEval(const std::filesystem::path& otb_dir, const PersonOtbOptions& options,
+                                  const std::filesystem::path& out_dir);
+
+// Writes trials.csv, trial_NN.csv and summary.json.
+PersonEvalResult RunPersonSimEval(const PersonSimOptions& options, const std::filesystem::path& out_dir);
+
+}  // namespace otsv::eval

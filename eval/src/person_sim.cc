@@ -1,0 +1,220 @@
+// `otsv eval person --sim person_follow`: closed loop (Sec. 4.5). Each trial builds the
+// person_follow scenario for one person and speed, drives the simulated P3-AT by the BSFS
+// command of Eq. (4.5) from the stereo rig's images, and checks against the simulator's
+// ground truth that the person stays in view and within following distance.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "otsv/base/error.h"
+#include "otsv/base/progress.h"
+#include "otsv/eval/person.h"
+#include "otsv/eval/tracking_metrics.h"
+#include "otsv/sim/person.h"
+#include "otsv/sim/session.h"
+
+namespace otsv::eval {
+namespace fs = std::filesystem;
+
+bool PersonSimOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (scenario != "person_follow") return fail("--sim: only person_follow has a person to follow");
+  if (trials < 1) return fail("--trials must be >= 1");
+  if (!(duration_s > 0)) return fail("--duration-s must be > 0");
+  if (jobs < 1) return fail("--jobs must be >= 1");
+  if (width_px < 64 || height_px < 48) return fail("image size too small");
+  if (!(follow_distance_m > 0) || !(lost_timeout_s >= 0)) return fail("bad success criterion");
+  if (log_every < 1) return fail("log_every must be >= 1");
+  return bsfs.Check(error);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Trial t: person t % 6 (white, white, yellow, blue, textured, background-coloured shirt,
+// Sec. 4.5 and Fig. 4.7), at 0.5 or 0.8 m/s, alternating so that ten trials give the first
+// four people both speeds and the last two one each.
+struct TrialSpec {
+  int person;
+  double speed_mps;
+};
+TrialSpec SpecOf(int t) {
+  const bool slow = ((t / sim::kPersonFollowPeople) % 2 == 0) == (t % 2 == 0);
+  return {t % sim::kPersonFollowPeople, slow ? 0.5 : 0.8};
+}
+
+struct TrialOutcome {
+  bool succeeded = false;
+  double time_followed_s = 0;
+  std::string failure;
+  int frames = 0;
+  int frames_tracking = 0;
+  int frames_in_view = 0;
+  double bsfs_s = 0;
+  double mean_distance_m = 0;
+  double path_length_m = 0;
+  int detections = 0;  // entries into tracking mode
+  std::vector<std::optional<cv::Rect2d>> boxes;
+  std::vector<cv::Rect2d> truth;
+};
+
+TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path) {
+  const TrialSpec spec = SpecOf(t);
+  sim::PersonFollowOptions f;
+  f.person = spec.person;
+  f.speed_mps = spec.speed_mps;
+  f.duration_s = o.duration_s;
+  f.other_walkers = o.other_walkers;
+  const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(t);
+  sim::PersonFollowScenario scene = sim::MakePersonFollowScenario(f, seed);
+  sim::SessionOptions so;
+  so.seed = seed;
+  so.stereo = true;
+  so.width_px = o.width_px;
+  so.height_px = o.height_px;  // so.robot: the P3-AT's limits (0.75 m/s, 30 deg/s)
+  const std::shared_ptr<const sim::Person> person = scene.person;
+  sim::SimSession session(std::move(scene.scenario), so);
+  person::BsfsTracker bsfs(o.bsfs);
+  CsvTable log({"t_s", "mode", "features", "disparity_px", "true_disparity_px", "centre_error_px", "v_mps",
+                "omega_radps", "distance_m", "in_view"});
+  TrialOutcome out;
+  const int frames = static_cast<int>(std::lround(o.duration_s / session.dt_s()));
+  double out_of_view_s = 0, too_far_s = 0, distance_sum = 0;
+  person::Mode last_mode = person::Mode::kDetection;
+  for (int k = 0; k <= frames; ++k) {
+    const sim::SimFrame& frame = session.frame();
+    const auto t0 = Clock::now();
+    const person::BsfsFrame r = bsfs.Process(frame.images[0], frame.images[1]);
+    out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const sim::PersonTruth truth =
+        sim::PersonTruthAt(*person, frame.t_s, session.camera(0), session.WorldFromCamera(0), session.camera(1),
+                           session.WorldFromCamera(1), so.stereo_baseline_m);
+    ++out.frames;
+    const bool in_view = truth.left.torso_in_image;
+    out.frames_in_view += in_view;
+    out.frames_tracking += r.track.found;
+    if (r.track.found && last_mode != person::Mode::kTracking) ++out.detections;
+    last_mode = r.track.mode;
+    out.boxes.push_back(r.track.found ? std::optional<cv::Rect2d>(r.track.box) : std::nullopt);
+    out.truth.push_back(truth.left.box);
+    distance_sum += truth.left.distance_m;
+    out_of_view_s = in_view ? 0 : out_of_view_s + session.dt_s();
+    too_far_s = truth.left.distance_m <= o.follow_distance_m ? 0 : too_far_s + session.dt_s();
+    if (k % o.log_every == 0) {
+      const bool both = r.track.found && truth.left.box.area() > 0;
+      log.AddRow({FormatNumber(frame.t_s), std::string(person::ToString(r.track.mode)),
+                  std::to_string(r.track.features_kept), FormatNumber(r.track.disparity_px),
+                  FormatNumber(truth.rig_disparity_px), both ? FormatNumber(CentreError(truth.left.box, r.track.box)) : "",
+                  FormatNumber(r.command.v_mps), FormatNumber(r.command.omega_radps),
+                  FormatNumber(truth.left.distance_m), in_view ? "1" : "0"});
+    }
+    if (out_of_view_s > o.lost_timeout_s || too_far_s > o.lost_timeout_s) {
+      out.failure = out_of_view_s > o.lost_timeout_s ? "out of view" : "too far";
+      out.time_followed_s = std::max(0.0, frame.t_s - o.lost_timeout_s);
+      break;
+    }
+    out.time_followed_s = frame.t_s;
+    if (k < frames) session.Step(r.command.v_mps, r.command.omega_radps);
+  }
+  out.succeeded = out.failure.empty();
+  out.mean_distance_m = distance_sum / std::max(1, out.frames);
+  out.path_length_m = session.path_length_m();
+  log.Write(csv_path);
+  return out;
+}
+
+}  // namespace
+
+PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out_dir) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("eval person: " + error);
+  EnsureOutputDir(out_dir);
+  const auto wall0 = Clock::now();
+  std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(o.trials));
+  std::vector<std::string> errors(outcomes.size());
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  Progress progress("eval person --sim trials", outcomes.size(), o.progress);
+  auto worker = [&] {
+    for (int i = next++; i < o.trials; i = next++) {
+      try {
+        outcomes[static_cast<std::size_t>(i)] = RunTrial(o, i, out_dir / fmt::format("trial_{:02d}.csv", i));
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(i)] = e.what();
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.Tick();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min(o.jobs, o.trials); ++j) pool.emplace_back(worker);
+  for (std::thread& th : pool) th.join();
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (!errors[i].empty()) throw InputError(fmt::format("eval person: trial {}: {}", i, errors[i]));
+  }
+
+  PersonEvalResult result;
+  result.table = CsvTable({"trial", "person", "shirt", "speed_mps", "succeeded", "time_followed_s", "failure",
+                           "frames", "tracking_share", "in_view_share", "detections", "precision_20px",
+                           "mean_distance_m", "path_length_m"});
+  int succeeded = 0;
+  double bsfs_s = 0;
+  std::size_t frames = 0;
+  nlohmann::json per_trial = nlohmann::json::array();
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const TrialOutcome& t = outcomes[i];
+    const TrialSpec spec = SpecOf(static_cast<int>(i));
+    const TrackingScores s = ScoreTracking(t.truth, t.boxes);
+    succeeded += t.succeeded;
+    bsfs_s += t.bsfs_s;
+    frames += static_cast<std::size_t>(t.frames);
+    const std::string shirt(sim::ToString(sim::PersonFollowShirt(spec.person)));
+    per_trial.push_back({{"trial", i},
+                         {"person", spec.person},
+                         {"shirt", shirt},
+                         {"speed_mps", spec.speed_mps},
+                         {"succeeded", t.succeeded},
+                         {"time_followed_s", t.time_followed_s},
+                         {"failure", t.failure}});
+    result.table.AddRow({std::to_string(i), std::to_string(spec.person), shirt, FormatNumber(spec.speed_mps),
+                         t.succeeded ? "1" : "0", FormatNumber(t.time_followed_s), t.failure, std::to_string(t.frames),
+                         FormatNumber(static_cast<double>(t.frames_tracking) / std::max(1, t.frames)),
+                         FormatNumber(static_cast<double>(t.frames_in_view) / std::max(1, t.frames)),
+                         std::to_string(t.detections), FormatNumber(s.precision_20px), FormatNumber(t.mean_distance_m),
+                         FormatNumber(t.path_length_m)});
+  }
+  result.summary.metrics["trials"] = o.trials;
+  result.summary.metrics["trials_succeeded"] = succeeded;
+  result.summary.metrics["per_trial"] = per_trial;
+  result.summary.timing[fmt::format("fps_bsfs_{}x{}", o.width_px, o.height_px)] =
+      bsfs_s > 0 ? static_cast<double>(frames) / bsfs_s : 0.0;
+  result.summary.timing["frames"] = frames;
+  result.summary.timing["wall_s"] = std::chrono::duration<double>(Clock::now() - wall0).count();
+  result.summary.config = {{"mode", "sim"},
+                           {"scenario", o.scenario},
+                           {"trials", o.trials},
+                           {"seed", o.seed},
+                           {"duration_s", o.duration_s},
+                           {"other_walkers", o.other_walkers},
+                           {"follow_distance_m", o.follow_distance_m},
+                           {"lost_timeout_s", o.lost_timeout_s},
+                           {"jobs", o.jobs},
+                           {"k1", o.bsfs.control.k1},
+                           {"k2", o.bsfs.control.k2},
+                           {"robot", "P3-AT limits 0.75 m/s, 30 deg/s"}};
+  result.table.Write(out_dir / "trials.csv");
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+}  // namespace otsv::eval

@@ -1,0 +1,94 @@
+// BSFS on a short rendered stereo sequence of the person_follow scenario, with the
+// simulator's ground truth: segmentation isolates the person (its box centre and
+// disparity), and the command turns towards it.
+
+#include "otsv/person/bsfs.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "otsv/image/synthetic.h"
+#include "otsv/io/logged_run.h"
+#include "otsv/sim/person_sequence.h"
+#include "test_util.h"
+
+namespace otsv::person {
+namespace {
+
+using ::testing::HasSubstr;
+
+class BsfsSimTest : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    testing::TempDirTest::SetUp();
+    sim::PersonSequenceOptions o;
+    o.frames = 30;
+    o.seed = 3;
+    sim::WritePersonSequence(o, dir_ / "seq");
+    run_ = io::ReadLoggedRun(dir_ / "seq");
+    rows_ = sim::ReadPersonCsv(dir_ / "seq" / "person.csv");
+  }
+  io::LoggedRun run_;
+  std::vector<sim::PersonCsvRow> rows_;
+};
+
+TEST_F(BsfsSimTest, FindsAndTracksThePersonFromTheFaceAndDisparity) {
+  if (!std::filesystem::exists(DefaultFaceCascadePath())) GTEST_SKIP() << "opencv-data is not installed";
+  BsfsTracker bsfs(BsfsOptions{});
+  int tracking = 0, centred = 0, disparity_ok = 0, first_tracking = -1;
+  for (std::size_t k = 0; k < run_.frames.size(); ++k) {
+    const BsfsFrame f = bsfs.Process(io::LoadFrameImage(run_, k, 0), io::LoadFrameImage(run_, k, 1));
+    if (!f.track.found) continue;
+    if (first_tracking < 0) first_tracking = static_cast<int>(k);
+    ++tracking;
+    const cv::Rect2d& gt = rows_[k].box_left;
+    const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
+    centred += std::abs(ex) <= 20.0;
+    disparity_ok += std::abs(f.track.disparity_px - rows_[k].rig_disparity_px) <= 0.15 * rows_[k].rig_disparity_px;
+    // Every kept feature lies inside the person's true box (the segmentation's job).
+    int inside = 0;
+    for (const cv::Point2f& p : f.track.features) inside += gt.contains(cv::Point2d(p.x, p.y));
+    EXPECT_GE(inside, 0.9 * static_cast<double>(f.track.features.size())) << "frame " << k;
+  }
+  // The person faces the robot at the start: the face detector initialises at frame 0.
+  EXPECT_EQ(first_tracking, 0);
+  EXPECT_GE(tracking, 27);
+  EXPECT_GE(centred, 0.9 * tracking);
+  EXPECT_GE(disparity_ok, 0.9 * tracking);
+}
+
+TEST_F(BsfsSimTest, TracksFromTheFirstBoxWithoutTheFace) {
+  // From a box (the open-loop eval's initialisation), without the face detector: the
+  // disparity comes from the box's centre, and tracking follows the person.
+  BsfsOptions o;
+  o.use_face = false;
+  BsfsTracker bsfs(o);
+  const BsfsFrame first = bsfs.Initialize(io::LoadFrameImage(run_, 0, 0), io::LoadFrameImage(run_, 0, 1), rows_[0].box_left);
+  ASSERT_TRUE(first.track.found);
+  EXPECT_NEAR(first.track.disparity_px, rows_[0].rig_disparity_px, 0.15 * rows_[0].rig_disparity_px);
+  int centred = 0;
+  for (std::size_t k = 1; k < run_.frames.size(); ++k) {
+    const BsfsFrame f = bsfs.Process(io::LoadFrameImage(run_, k, 0), io::LoadFrameImage(run_, k, 1));
+    const cv::Rect2d& gt = rows_[k].box_left;
+    if (f.track.found) centred += std::abs(f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width)) <= 20.0;
+  }
+  EXPECT_GE(centred, static_cast<int>(0.9 * (run_.frames.size() - 1)));
+}
+
+TEST(BsfsInputTest, ImagesOfDifferentSizesAreAClearError) {
+  BsfsOptions o;
+  o.use_face = false;
+  BsfsTracker bsfs(o);
+  const cv::Mat left = image::MakeSyntheticTexture({320, 240}, 1);
+  const cv::Mat right = image::MakeSyntheticTexture({300, 240}, 2);
+  EXPECT_THAT(testing::InputErrorOf([&] { bsfs.Process(left, right); }), HasSubstr("differ in size"));
+  EXPECT_THAT(testing::InputErrorOf([&] { bsfs.Process(left, cv::Mat()); }), HasSubstr("right image is empty"));
+  bsfs.Process(left, left);
+  const cv::Mat smaller = image::MakeSyntheticTexture({160, 120}, 3);
+  EXPECT_THAT(testing::InputErrorOf([&] { bsfs.Process(smaller, smaller); }), HasSubstr("size changed"));
+}
+
+}  // namespace
+}  // namespace otsv::person

@@ -1,0 +1,97 @@
+#include "otsv/eval/person.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "otsv/image/image_io.h"
+#include "otsv/sim/person_sequence.h"
+#include "test_util.h"
+
+namespace otsv::eval {
+namespace {
+
+using ::testing::HasSubstr;
+
+class PersonEvalTest : public testing::TempDirTest {
+ protected:
+  std::filesystem::path Sequence(int frames) {
+    sim::PersonSequenceOptions o;
+    o.frames = frames;
+    o.width_px = 160;
+    o.height_px = 120;
+    const std::filesystem::path dir = dir_ / "seq";
+    sim::WritePersonSequence(o, dir);
+    return dir;
+  }
+  static PersonSeqOptions Fast() {
+    PersonSeqOptions o;
+    o.baselines = {"camshift", "kcf"};
+    o.bsfs_auto = false;
+    return o;
+  }
+};
+
+TEST_F(PersonEvalTest, SequenceEvalWritesScoresForEveryTracker) {
+  const auto seq = Sequence(12);
+  const PersonEvalResult r = RunPersonSeqEval(seq, Fast(), dir_ / "out");
+  for (const char* t : {"bsfs", "camshift", "kcf"}) {
+    ASSERT_TRUE(r.summary.metrics.contains(std::string("precision_20px_") + t)) << t;
+    EXPECT_GE(r.summary.metrics[std::string("success_auc_") + t].get<double>(), 0.0);
+  }
+  // BSFS from the first box follows the person over these few frames.
+  EXPECT_GE(r.summary.metrics["precision_50px_bsfs"].get<double>(), 0.9);
+  EXPECT_TRUE(r.summary.timing.contains("fps_bsfs_160x120"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out" / "trackers.csv"));
+}
+
+TEST_F(PersonEvalTest, GroundTruthShorterThanFramesNamesFileAndFrame) {
+  const auto seq = Sequence(4);
+  // Drop person.csv's last line.
+  std::string text = testing::ReadAll(seq / "person.csv");
+  text.erase(text.rfind('\n', text.size() - 2) + 1);
+  testing::WriteText(seq / "person.csv", text);
+  const std::string e = testing::InputErrorOf([&] { RunPersonSeqEval(seq, Fast(), dir_ / "out"); });
+  EXPECT_THAT(e, HasSubstr("person.csv"));
+  EXPECT_THAT(e, HasSubstr("frame 3"));
+}
+
+TEST_F(PersonEvalTest, MissingRightFrameNamesTheFile) {
+  const auto seq = Sequence(4);
+  std::filesystem::remove(seq / "frames" / "right" / "000002.png");
+  EXPECT_THAT(testing::InputErrorOf([&] { RunPersonSeqEval(seq, Fast(), dir_ / "out"); }),
+              HasSubstr("right/000002.png"));
+}
+
+TEST_F(PersonEvalTest, RightFrameOfAnotherSizeNamesTheFile) {
+  const auto seq = Sequence(3);
+  const cv::Mat small(100, 140, CV_8UC3, cv::Scalar(50, 60, 70));
+  image::WriteImage(seq / "frames" / "right" / "000001.png", small);
+  EXPECT_THAT(testing::InputErrorOf([&] { RunPersonSeqEval(seq, Fast(), dir_ / "out"); }),
+              HasSubstr("right/000001.png"));
+}
+
+// The README of the data root: STRUCK on Couple, precision at 20 px 0.736, AUC 0.532;
+// MEEM 1.000 / 0.595; MUSTer 0.843 / 0.619. The metric code must reproduce them.
+TEST_F(PersonEvalTest, StoredOtbResultsReproduceTheReadmeFigures) {
+  const auto root = testing::FindDataRoot();
+  if (!root || !std::filesystem::exists(*root / "person" / "otb" / "Couple")) {
+    GTEST_SKIP() << "no data root with person/otb (set OTSV_DATA or ../shared/data)";
+  }
+  PersonOtbOptions o;
+  o.baselines = {};
+  const PersonEvalResult r = RunPersonOtbEval(*root / "person" / "otb", o, dir_ / "otb");
+  const nlohmann::json& c = r.summary.metrics["Couple"];
+  EXPECT_NEAR(c["precision_20px_struck"].get<double>(), 0.736, 0.0005);
+  EXPECT_NEAR(c["success_auc_struck"].get<double>(), 0.532, 0.0005);
+  EXPECT_NEAR(c["precision_20px_meem"].get<double>(), 1.000, 0.0005);
+  EXPECT_NEAR(c["success_auc_meem"].get<double>(), 0.595, 0.0005);
+  EXPECT_NEAR(c["precision_20px_muster"].get<double>(), 0.843, 0.0005);
+  EXPECT_NEAR(c["success_auc_muster"].get<double>(), 0.619, 0.0005);
+  EXPECT_TRUE(c.contains("precision_20px_bsfs_mono"));
+}
+
+}  // namespace
+}  // namespace otsv::eval

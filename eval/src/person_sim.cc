@@ -93,12 +93,14 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   person::Mode last_mode = person::Mode::kDetection;
   for (int k = 0; k <= frames; ++k) {
     const sim::SimFrame& frame = session.frame();
-    const auto t0 = Clock::now();
-    const person::BsfsFrame r = bsfs.Process(frame.images[0], frame.images[1]);
-    out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const sim::PersonTruth truth =
         sim::PersonTruthAt(*person, frame.t_s, session.camera(0), session.WorldFromCamera(0), session.camera(1),
                            session.WorldFromCamera(1), so.stereo_baseline_m);
+    const auto t0 = Clock::now();
+    const person::BsfsFrame r = k == 0 && o.init_from_truth
+                                    ? bsfs.Initialize(frame.images[0], frame.images[1], truth.left.box)
+                                    : bsfs.Process(frame.images[0], frame.images[1]);
+    out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
     ++out.frames;
     const bool in_view = truth.left.torso_in_image;
     out.frames_in_view += in_view;
@@ -208,6 +210,7 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"other_walkers", o.other_walkers},
                            {"follow_distance_m", o.follow_distance_m},
                            {"lost_timeout_s", o.lost_timeout_s},
+                           {"init_from_truth", o.init_from_truth},
                            {"jobs", o.jobs},
                            {"k1", o.bsfs.control.k1},
                            {"k2", o.bsfs.control.k2},

@@ -11,10 +11,10 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST(ControlTest, Eq45ValuesWithTheDefaultGains) {
   const ControlOptions o;  // K1 = 80, K2 = 0.01
-  // d = 10 px, p = 20 px: sigma_d = 0.1 * 80 * (1/10 - 1/24) = 0.4667 m/s,
+  // d = 10 px, p = 20 px: sigma_d = 0.1 * 80 * (1/10 - 1/18) = 0.3556 m/s,
   // sigma_t = 0.01 * 20 * 10 = 2 deg/s, clockwise (the person is right of centre).
   const Command c = PersonCommand(20, 10, false, o);
-  EXPECT_NEAR(c.v_mps, 0.1 * 80 * (1.0 / 10 - 1.0 / 24), 1e-12);
+  EXPECT_NEAR(c.v_mps, 0.1 * 80 * (1.0 / 10 - 1.0 / 18), 1e-12);
   EXPECT_NEAR(c.omega_radps, -2.0 * kDeg, 1e-12);
   // Left of centre: counter-clockwise, the same size.
   EXPECT_NEAR(PersonCommand(-20, 10, false, o).omega_radps, 2.0 * kDeg, 1e-12);

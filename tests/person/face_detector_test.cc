@@ -31,8 +31,8 @@ TEST_F(FaceDetectorTest, BodyBoxIsBelowTheFaceAndClipped) {
   if (!std::filesystem::exists(DefaultFaceCascadePath())) GTEST_SKIP() << "opencv-data is not installed";
   FaceDetector d(FaceDetectorOptions{});
   const cv::Rect2d body = d.BodyBox(cv::Rect(100, 20, 20, 20), cv::Size(320, 240));
-  EXPECT_DOUBLE_EQ(body.x, 80);  // 3 face widths, centred
-  EXPECT_DOUBLE_EQ(body.width, 60);
+  EXPECT_DOUBLE_EQ(body.x, 70);  // 4 face widths, centred
+  EXPECT_DOUBLE_EQ(body.width, 80);
   EXPECT_DOUBLE_EQ(body.y, 40);  // from the face's bottom
   EXPECT_DOUBLE_EQ(body.height, 140);
   const cv::Rect2d clipped = d.BodyBox(cv::Rect(300, 200, 20, 20), cv::Size(320, 240));

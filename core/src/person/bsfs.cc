@@ -30,7 +30,9 @@ bool BsfsOptions::Check(std::string* error) const {
   }
   if (detect_min_features < 1 || track_min_features < 1) return fail("feature thresholds must be >= 1");
   if (!(track_min_fraction >= 0 && track_min_fraction <= 1)) return fail("track_min_fraction must be in [0, 1]");
-  if (top_up_interval < 1 || face_interval < 1) return fail("intervals must be >= 1 frame");
+  if (top_up_interval < 1 || face_interval < 1 || detection_interval_frames < 1) {
+    return fail("intervals must be >= 1 frame");
+  }
   if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (use_face && !face.Check(error)) return false;
@@ -126,8 +128,11 @@ std::vector<BsfsTracker::Feature> BsfsTracker::SelectAndMatch(const klt::Selecto
   return out;
 }
 
-void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions) {
+void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions,
+                                std::vector<int>* survivors) {
   motions->clear();
+  if (survivors) survivors->clear();
+  std::vector<int> index;
   pts_.clear();
   for (const Feature& f : *features) pts_.push_back(f.pt);
   track_results_.resize(pts_.size());
@@ -137,6 +142,7 @@ void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<Feat
     if (track_results_[i].status != klt::TrackStatus::kTracked) continue;
     moved.push_back({track_results_[i].pt, 0.0f});
     before.push_back((*features)[i]);
+    index.push_back(static_cast<int>(i));
   }
   // Disparity at the new positions (Sec. 4.2), keeping the features that pass the check.
   std::vector<Feature> matched = moved;
@@ -151,6 +157,7 @@ void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<Feat
     Feature f = moved[i];
     f.d = stereo_input_ ? matches_[i].disparity_px : 0.0f;
     features->push_back(f);
+    if (survivors) survivors->push_back(index[i]);
     motions->push_back({Eigen::Vector3d(before[i].pt.x, before[i].pt.y, before[i].d),
                         Eigen::Vector3d(f.pt.x, f.pt.y, f.d)});
   }
@@ -181,6 +188,9 @@ void BsfsTracker::ApplyFace() {
     const double cx = f.x + 0.5 * f.width, best_cx = best->x + 0.5 * best->width;
     const bool better = person_d_ ? std::abs(cx - person_x_) < std::abs(best_cx - person_x_) : f.area() > best->area();
     if (better) best = &f;
+  }
+  if (mode_ == Mode::kTracking && !box_.contains(cv::Point2d(best->x + 0.5 * best->width, best->y + 0.5 * best->height))) {
+    return;  // another person's face (or a false one): not ours
   }
   face_seen_ = true;
   body_box_ = face_->BodyBox(*best, gray_left_.size());
@@ -215,32 +225,83 @@ void BsfsTracker::StartTracking(std::vector<Feature> features, const cv::Rect2d&
   box_size_ = box.size();
   mode_ = Mode::kTracking;
   detection_.clear();
+  detection_origin_.clear();
 }
 
 void BsfsTracker::DetectStep() {
-  std::vector<FeatureMotion> motions;
   if (have_prev_ && !detection_.empty()) {
-    std::vector<Feature> feats = detection_;
-    TrackTemporal(&feats, &motions);
-    SegmentationInput in;
-    in.motions = motions;
-    in.person_disparity_px = person_d_;
-    in.previous_x_px = person_d_ ? person_x_ : 0.5 * gray_left_.cols;
-    const SegmentationResult seg = SegmentPerson(in, options_.segmentation);
-    std::vector<Feature> person;
-    for (int i : seg.person) {
-      const Feature& f = feats[static_cast<std::size_t>(i)];
-      if (body_box_ && !body_box_->contains(cv::Point2d(f.pt.x, f.pt.y))) continue;
-      person.push_back(f);
+    std::vector<FeatureMotion> step;
+    std::vector<int> survivors;
+    TrackTemporal(&detection_, &step, &survivors);
+    std::vector<Eigen::Vector3d> origin;
+    for (int i : survivors) origin.push_back(detection_origin_[static_cast<std::size_t>(i)]);
+    detection_origin_ = std::move(origin);
+    ++detection_age_;
+    const bool enough = static_cast<int>(detection_.size()) >= options_.detect_min_features;
+    if (enough && detection_age_ < options_.detection_interval_frames) return;  // still gathering motion
+    if (enough) {
+      // Sec. 4.3 on the motion since the features were selected.
+      std::vector<FeatureMotion> motions;
+      for (std::size_t i = 0; i < detection_.size(); ++i) {
+        const Feature& f = detection_[i];
+        motions.push_back({detection_origin_[i], Eigen::Vector3d(f.pt.x, f.pt.y, f.d)});
+      }
+      SegmentationInput in;
+      in.motions = motions;
+      in.person_disparity_px = person_d_;
+      in.previous_x_px = person_d_ ? person_x_ : 0.5 * gray_left_.cols;
+      const SegmentationResult seg = SegmentPerson(in, options_.segmentation);
+      std::vector<Feature> person;
+      for (int i : seg.person) {
+        const Feature& f = detection_[static_cast<std::size_t>(i)];
+        if (body_box_ && !body_box_->contains(cv::Point2d(f.pt.x, f.pt.y))) continue;
+        person.push_back(f);
+      }
+      if (static_cast<int>(person.size()) >= options_.detect_min_features) {
+        const cv::Rect2d box = BoxOf(person);
+        StartTracking(std::move(person), box);
+        return;
+      }
+      mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
+      if (Reacquire()) return;
     }
-    if (static_cast<int>(person.size()) >= options_.detect_min_features) {
-      const cv::Rect2d box = BoxOf(person);
-      StartTracking(std::move(person), box);
-      return;
-    }
-    mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
   }
+  ResetDetection();
+}
+
+bool BsfsTracker::Reacquire() {
+  // Ours: soon after the track was lost, the person is where it was, at about its
+  // disparity; when steps 2 and 3 take its features for background (the robot stopped and
+  // the person moves as the background does, Fig. 4.5), the gated features' largest
+  // horizontal component near the last position re-acquires it.
+  if (!options_.reacquire || !person_d_ || !stereo_input_ || frame_ - lost_frame_ > options_.reacquire_frames) {
+    return false;
+  }
+  // The gate is wide: a person walking away from the stopped robot changes disparity fast.
+  std::vector<double> xs;
+  std::vector<int> near;
+  for (int i = 0; i < static_cast<int>(detection_.size()); ++i) {
+    const Feature& f = detection_[static_cast<std::size_t>(i)];
+    if (std::abs(f.d - *person_d_) > options_.reacquire_gate_fraction * *person_d_) continue;
+    if (std::abs(f.pt.x - person_x_) > options_.reacquire_radius_px) continue;
+    near.push_back(i);
+    xs.push_back(f.pt.x);
+  }
+  std::vector<Feature> person;
+  for (int k : LargestHorizontalComponent(xs, options_.segmentation.component_gap_px)) {
+    person.push_back(detection_[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])]);
+  }
+  if (static_cast<int>(person.size()) < options_.detect_min_features) return false;
+  const cv::Rect2d box = BoxOf(person);
+  StartTracking(std::move(person), box);
+  return true;
+}
+
+void BsfsTracker::ResetDetection() {
   detection_ = SelectAndMatch(options_.detection_selector, cv::Mat(), {});
+  detection_origin_.clear();
+  for (const Feature& f : detection_) detection_origin_.emplace_back(f.pt.x, f.pt.y, f.d);
+  detection_age_ = 0;
 }
 
 void BsfsTracker::TrackStep() {
@@ -251,6 +312,14 @@ void BsfsTracker::TrackStep() {
   const double eps = options_.segmentation.EpsilonD(person_d_.value_or(0.0));
   std::vector<Feature> kept;
   std::vector<FeatureMotion> kept_motions;
+  if (body_box_) {
+    // Prune to the body box only when it keeps enough features (a face box too small or
+    // misplaced would otherwise end the track).
+    const auto inside = std::count_if(person_.begin(), person_.end(), [&](const Feature& f) {
+      return body_box_->contains(cv::Point2d(f.pt.x, f.pt.y));
+    });
+    if (inside < options_.detect_min_features) body_box_.reset();
+  }
   for (std::size_t i = 0; i < person_.size(); ++i) {
     const Feature& f = person_[i];
     if (stereo_input_ && std::abs(f.d - *person_d_) > eps) continue;
@@ -292,7 +361,8 @@ void BsfsTracker::TrackStep() {
     // Lost: back to detection, with the person's last disparity and position as the prior.
     mode_ = Mode::kDetection;
     person_.clear();
-    detection_ = SelectAndMatch(options_.detection_selector, cv::Mat(), {});
+    lost_frame_ = frame_;
+    ResetDetection();
     return;
   }
   if (stereo_input_) person_d_ = MedianDisparity(person_);

@@ -24,6 +24,7 @@
 // given box (the OTB protocol used by the open-loop eval, which initialises every tracker
 // from the first ground-truth box).
 
+#include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
@@ -58,6 +59,16 @@ struct BsfsOptions {
     s.min_distance_px = 8.0;
     return s;
   }();
+  // Detection segments the motion over this many frames (ours: the dissertation ran at
+  // 16 Hz; at 30 Hz a person walking away moves too little in one frame for Eq. 4.4).
+  int detection_interval_frames = 5;
+  // Ours: within reacquire_frames of losing the track, the disparity-gated features near
+  // the person's last position re-acquire it when steps 2 and 3 find nothing (see
+  // Reacquire in bsfs.cc).
+  bool reacquire = true;
+  int reacquire_frames = 90;
+  double reacquire_radius_px = 60.0;
+  double reacquire_gate_fraction = 0.5;  // |d - d~| <= this * d~
   // Person features needed to leave detection for tracking ("exceeds a threshold").
   int detect_min_features = 12;
   // Tracking gives up below this many features ("a significant number ... lost").
@@ -67,7 +78,7 @@ struct BsfsOptions {
   double track_min_fraction = 0.25;
   // Ours: renew the person's features every top_up_interval frames.
   bool top_up = true;
-  int top_up_interval = 3;
+  int top_up_interval = 2;
   int max_person_features = 80;
   // Tracking mode: keep only the features that follow the dominant affine motion of the
   // person's features (step 3 of Sec. 4.3 applied while tracking); for one camera, where no
@@ -140,8 +151,13 @@ class BsfsTracker {
   void MatchStereo(std::vector<Feature>* features);
   std::vector<Feature> SelectAndMatch(const klt::SelectorOptions& selector, const cv::Mat& mask,
                                       const std::vector<cv::Point2f>& existing);
-  void TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions);
+  // Tracks features from the previous left image to this one and matches them into the
+  // right one; survivors (when given) gets the input index of each feature kept.
+  void TrackTemporal(std::vector<Feature>* features, std::vector<FeatureMotion>* motions,
+                     std::vector<int>* survivors = nullptr);
   void DetectStep();
+  void ResetDetection();
+  bool Reacquire();  // new detection features over the whole left image
   void TrackStep();
   void ApplyFace();
   void StartTracking(std::vector<Feature> features, const cv::Rect2d& box);
@@ -163,7 +179,10 @@ class BsfsTracker {
 
   Mode mode_ = Mode::kDetection;
   std::vector<Feature> person_;     // tracking: the person's features
-  std::vector<Feature> detection_;  // detection: the previous frame's features
+  std::vector<Feature> detection_;  // detection: the features being followed
+  std::vector<Eigen::Vector3d> detection_origin_;  // their (x, y, d) when selected
+  int detection_age_ = 0;  // frames since they were selected
+  int lost_frame_ = -1000000;  // the frame tracking was last lost
   int track_start_count_ = 0;
   std::optional<double> person_d_;
   double person_x_ = 0.0;

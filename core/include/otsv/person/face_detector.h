@@ -24,7 +24,7 @@ struct FaceDetectorOptions {
   int min_size_px = 16;
   // The body box below a face (Sec. 4.3): this many face widths wide, centred on the face,
   // and this many face heights tall, from the face's bottom edge.
-  double body_width_faces = 3.0;
+  double body_width_faces = 4.0;
   double body_height_faces = 7.0;
 
   bool Check(std::string* error) const;

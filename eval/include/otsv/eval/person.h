@@ -40,6 +40,11 @@ struct PersonOtbOptions {
     person::BsfsOptions o;
     o.use_face = false;            // a couple walking: not the face of one person
     o.track_motion_check = true;   // one camera: motion only
+    // OTB's people are small (Crossing's is 17 x 50 px): denser, weaker features.
+    o.track_min_features = 3;
+    o.top_up_selector.min_distance_px = 3.0;
+    o.top_up_selector.min_eigenvalue = 5.0;
+    o.top_up_selector.border_px = 4;
     return o;
   }();
   std::vector<std::string> baselines = PersonBaselineNames();
@@ -57,6 +62,10 @@ struct PersonSimOptions {
   int width_px = 320;
   int height_px = 240;
   person::BsfsOptions bsfs;
+  // Start BSFS from the person's true box in the first frame (the dissertation's person
+  // faced the robot to initialise, Sec. 4.5; persons 1 and 5 here rarely face it). Off:
+  // BSFS must find the person itself (face or motion).
+  bool init_from_truth = true;
   // Success (ours; Sec. 4.5 gives none): the person's torso never leaves the left image,
   // nor the person the following distance, for longer than lost_timeout_s at a time.
   double follow_distance_m = 4.0;

@@ -3,9 +3,11 @@
 //   otsv eval person --otb DIR --out OUT            OTB mono sequences and stored results
 //   otsv eval person --sim person_follow --trials 10 --seed S --out DIR [--jobs N]   closed loop
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "otsv/eval/person.h"
@@ -17,9 +19,21 @@ struct PersonArgs {
   std::string seq_dir, otb_dir, scenario, out_dir;
   eval::PersonSimOptions sim;
   std::string cascade = person::DefaultFaceCascadePath().string();
+  std::string baselines = "camshift,kcf,csrt";
   bool no_face = false;
   bool quiet = false;
 };
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    if (comma > start) out.push_back(text.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
 
 int RunPerson(const PersonArgs& a) {
   const int modes = !a.seq_dir.empty() + !a.otb_dir.empty() + !a.scenario.empty();
@@ -29,6 +43,7 @@ int RunPerson(const PersonArgs& a) {
   std::string error;
   if (!a.otb_dir.empty()) {
     eval::PersonOtbOptions o;
+    o.baselines = SplitList(a.baselines);
     o.progress = progress;
     if (!o.Check(&error)) throw UsageError(error);
     r = eval::RunPersonOtbEval(a.otb_dir, o, a.out_dir);
@@ -40,6 +55,7 @@ int RunPerson(const PersonArgs& a) {
     if (!a.seq_dir.empty()) {
       eval::PersonSeqOptions o;
       o.bsfs = bsfs;
+      o.baselines = SplitList(a.baselines);
       o.progress = progress;
       if (!o.Check(&error)) throw UsageError(error);
       r = eval::RunPersonSeqEval(a.seq_dir, o, a.out_dir);
@@ -82,6 +98,8 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--jobs", a->sim.jobs, "--sim: trials in parallel (results do not depend on it)")
       ->capture_default_str();
   cmd->add_option("--cascade", a->cascade, "Haar face cascade (Debian opencv-data)")->capture_default_str();
+  cmd->add_option("--baselines", a->baselines, "--seq, --otb: comma-separated OpenCV trackers (empty: none)")
+      ->capture_default_str();
   cmd->add_flag("--no-face", a->no_face, "BSFS without the face detector");
   cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
   table->Add(cmd, [a] { return RunPerson(*a); });

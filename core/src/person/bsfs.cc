@@ -258,7 +258,7 @@ void BsfsTracker::DetectStep() {
         person.push_back(f);
       }
       if (static_cast<int>(person.size()) >= options_.detect_min_features) {
-        const cv::Rect2d box = BoxOf(person);
+        const cv::Rect2d box = RedetectedBox(person);
         StartTracking(std::move(person), box);
         return;
       }
@@ -291,10 +291,24 @@ bool BsfsTracker::Reacquire() {
   for (int k : LargestHorizontalComponent(xs, options_.segmentation.component_gap_px)) {
     person.push_back(detection_[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])]);
   }
-  if (static_cast<int>(person.size()) < options_.detect_min_features) return false;
-  const cv::Rect2d box = BoxOf(person);
+  // Fewer than detection needs suffice: the prior (disparity, position) is strong, and
+  // top_up renews the features at once.
+  if (static_cast<int>(person.size()) < options_.track_min_features) return false;
+  const cv::Rect2d box = RedetectedBox(person);
   StartTracking(std::move(person), box);
   return true;
+}
+
+cv::Rect2d BsfsTracker::RedetectedBox(const std::vector<Feature>& person) const {
+  const cv::Rect2d extent = BoxOf(person);
+  if (!(box_d_ > 0) || box_size_.area() <= 0 || !stereo_input_) return extent;
+  // Found again after a loss: the last box, scaled by the disparity (size is inversely
+  // proportional to depth), at the features' horizontal centre and the last box's
+  // vertical one. Features rarely cover the whole body, so their extent alone is small.
+  const double s = std::clamp(MedianDisparity(person) / box_d_, 0.25, 4.0);
+  const double w = s * box_size_.width, h = s * box_size_.height;
+  const double cx = extent.x + 0.5 * extent.width, cy = box_.y + 0.5 * box_.height;
+  return {cx - 0.5 * w, cy - 0.5 * h, w, h};
 }
 
 void BsfsTracker::ResetDetection() {

@@ -157,7 +157,8 @@ class BsfsTracker {
                      std::vector<int>* survivors = nullptr);
   void DetectStep();
   void ResetDetection();
-  bool Reacquire();  // new detection features over the whole left image
+  bool Reacquire();
+  cv::Rect2d RedetectedBox(const std::vector<Feature>& person) const;  // new detection features over the whole left image
   void TrackStep();
   void ApplyFace();
   void StartTracking(std::vector<Feature> features, const cv::Rect2d& box);

@@ -21,7 +21,8 @@ namespace otsv::person {
 struct ControlOptions {
   double k1 = 80.0;   // Eq. (4.5)
   double k2 = 0.01;   // Eq. (4.5)
-  double drive_unit_mps = 0.1;      // ours: the unit of K1 / d
+  double drive_unit_mps = 0.15;     // ours: the unit of K1 / d
+  double turn_unit_deg_s = 3.0;     // ours: the unit of K2 p d
   double stop_disparity_px = 18.0;  // ours: no forward speed at or above this disparity
   double max_speed_mps = 0.75;      // Sec. 4.5
   double max_turn_deg_s = 30.0;     // Sec. 4.5

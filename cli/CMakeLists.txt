@@ -5,6 +5,7 @@ add_executable(otsv
   bench_commands.cc
   eval_commands.cc
   merge_command.cc
+  eval_person_command.cc
   report_commands.cc
   run_commands.cc
   sim_commands.cc

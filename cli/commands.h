@@ -49,6 +49,7 @@ void AddSimPersonCommand(CLI::App* sim, CommandTable* table);
 void AddEvalMergeCommand(CLI::App* eval, CommandTable* table);
 // --shard K/N of the evals and benches; a bad value is a UsageError (merge_command.cc).
 eval::Shard ParseShardOption(const std::string& text);
+void AddEvalPersonCommand(CLI::App* app, CommandTable* table);  // after AddEvalCommands
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

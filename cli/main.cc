@@ -92,6 +92,7 @@ int Main(int argc, char** argv) {
   eval::SetCommandLine(argc, argv);  // recorded in every summary.json as config.command
   CommandTable table;
   AddEvalCommands(&app, &table);
+  AddEvalPersonCommand(&app, &table);
   AddRunCommands(&app, &table);
   AddSimCommands(&app, &table);
   AddBenchCommands(&app, &table);

@@ -31,8 +31,10 @@ ReadStatus SimSource::Read(Frame* frame, std::string* /*error*/) {
       std::unique_lock<std::mutex> lock(mutex_);
       if (options_.lockstep) {
         // The command that reflects the frame just handed out (seq frames_ - 1).
-        changed_.wait_for(lock, std::chrono::nanoseconds(SecondsToNs(options_.lockstep_wait_s)),
-                          [&] { return command_.frame_seq >= frames_ - 1; });
+        if (!changed_.wait_for(lock, std::chrono::nanoseconds(SecondsToNs(options_.lockstep_wait_s)),
+                               [&] { return command_.frame_seq >= frames_ - 1; })) {
+          ++lockstep_timeouts_;
+        }
       }
       command = command_;
     }
@@ -66,6 +68,8 @@ void SimRobotLink::Send(const Command& command) {
   source_->SetCommand(command);
 }
 
-std::map<std::string, std::int64_t> SimRobotLink::Counters() const { return {{"commands_sent", sent_.load()}}; }
+std::map<std::string, std::int64_t> SimRobotLink::Counters() const {
+  return {{"commands_sent", sent_.load()}, {"lockstep_timeouts", source_->lockstep_timeouts()}};
+}
 
 }  // namespace otsv::runner

@@ -64,6 +64,8 @@ TEST_F(ClosedLoopTest, ReplayThroughTheRunnerMatchesEvalPathfollowOnLab) {
   ASSERT_TRUE(r.final_truth.has_value());
   EXPECT_EQ(r.stats.end_reason.rfind("finished", 0), 0u) << r.stats.end_reason;
   EXPECT_EQ(r.stats.frames_dropped, 0);
+  // Every step had the command of the frame before it (else the run would depend on timing).
+  EXPECT_EQ(r.stats.link_counters.at("lockstep_timeouts"), 0);
   EXPECT_EQ(r.stats.frames_recorded, r.stats.frames_captured);
   EXPECT_NEAR(r.final_truth->x_m, eval_x, 1e-3);
   EXPECT_NEAR(r.final_truth->y_m, eval_y, 1e-3);

@@ -22,7 +22,10 @@ namespace otsv::runner {
 
 struct SimSourceOptions {
   bool lockstep = false;
-  double lockstep_wait_s = 1.0;
+  // A lockstep step waits this long at most for its command, then steps with the newest
+  // one (counted as a lockstep timeout: the run is then no longer deterministic). Long, so
+  // that a machine that stalls for a second does not change the run.
+  double lockstep_wait_s = 30.0;
   // The scenario's teleoperation script drives (teach): each frame carries its command as
   // the operator's, and the source ends when the script is done.
   bool teleop = false;
@@ -41,6 +44,7 @@ class SimSource : public Source {
   // Called by SimRobotLink.
   void SetCommand(const Command& command);
   const sim::SimSession& session() const { return *session_; }
+  std::int64_t lockstep_timeouts() const { return lockstep_timeouts_.load(); }
 
  private:
   std::unique_ptr<sim::SimSession> session_;
@@ -54,6 +58,7 @@ class SimSource : public Source {
   int frames_ = 0;
   std::int64_t start_ns_ = 0;
   bool teleop_done_ = false;
+  std::atomic<std::int64_t> lockstep_timeouts_{0};
 };
 
 // Sends commands to a SimSource's robot.

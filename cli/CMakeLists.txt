@@ -3,6 +3,7 @@
 add_executable(otsv
   main.cc
   bench_commands.cc
+  doors_commands.cc
   eval_commands.cc
   report_commands.cc
   run_commands.cc

@@ -42,6 +42,8 @@ void AddReportCommand(CLI::App* app, CommandTable* table);
 void AddVersionCommand(CLI::App* app, CommandTable* table);
 void AddSimDoorsDbCommand(CLI::App* sim, CommandTable* table);
 void AddSimPersonCommand(CLI::App* sim, CommandTable* table);
+// `eval doors` (under the eval group, so after AddEvalCommands) and the `train` group.
+void AddDoorsCommands(CLI::App* app, CommandTable* table);
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

@@ -90,6 +90,7 @@ int Main(int argc, char** argv) {
 
   CommandTable table;
   AddEvalCommands(&app, &table);
+  AddDoorsCommands(&app, &table);
   AddRunCommands(&app, &table);
   AddSimCommands(&app, &table);
   AddBenchCommands(&app, &table);

@@ -1,8 +1,9 @@
 # Evals and benches: one Run<Eval>(options) -> result each, called by the otsv CLI.
 otsv_add_library(eval
   INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/include"
-  SOURCES src/output.cc src/klt_bench.cc src/pathfollow.cc src/pathfollow_grief.cc
-  DEPS otsv::base otsv::klt otsv::image otsv::datasets otsv::pathfollow otsv::sim
+  SOURCES src/output.cc src/klt_bench.cc src/pathfollow.cc src/pathfollow_grief.cc src/door_dataset.cc
+          src/doors.cc
+  DEPS otsv::base otsv::klt otsv::image otsv::datasets otsv::pathfollow otsv::sim otsv::doors
        nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt opencv_video opencv_imgproc opencv_features2d Threads::Threads
                GeographicLib::GeographicLib)

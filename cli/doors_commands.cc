@@ -1,0 +1,162 @@
+// otsv eval doors / otsv train doors: door detection (Ch. 5), otsv/eval/doors.h.
+//   otsv eval doors [--db DIR] [--door-classes 0] [--method adaboost|mcmc|ddmcmc|ddmcmc_90|all]
+//                   [--weights W.json] [--split test] [--ablation] [--convergence]
+//                   [--calibration calibrated|uncalibrated|both] --out OUT
+//   otsv train doors [--db DIR] --out W.json [--split train] [--calibration ...]
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "commands.h"
+#include "otsv/eval/doors.h"
+
+namespace otsv::cli {
+namespace {
+
+std::vector<std::string> SplitComma(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string item; std::getline(s, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<int> ParseClasses(const std::string& text) {
+  std::vector<int> out;
+  for (const auto& item : SplitComma(text)) {
+    try {
+      std::size_t used = 0;
+      const int v = std::stoi(item, &used);
+      if (used != item.size() || v < 0) throw std::invalid_argument("");
+      out.push_back(v);
+    } catch (const std::exception&) {
+      throw UsageError("--door-classes: '" + item + "' is not a class id (non-negative integer)");
+    }
+  }
+  if (out.empty()) throw UsageError("--door-classes: no class given");
+  return out;
+}
+
+struct EvalDoorsArgs {
+  eval::DoorEvalOptions options;
+  std::string db, weights, out_dir, methods = "all", classes = "0";
+  bool quiet = false;
+};
+
+int RunEvalDoors(const EvalDoorsArgs& a) {
+  eval::DoorEvalOptions o = a.options;
+  o.db = a.db;
+  o.weights = a.weights;
+  o.methods = a.methods == "all" ? std::vector<std::string>{"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}
+                                 : SplitComma(a.methods);
+  o.dataset.door_classes = ParseClasses(a.classes);
+  o.progress = a.quiet ? nullptr : &std::cerr;
+  std::string error;
+  if (!o.Check(&error)) throw UsageError(error);
+  const eval::DoorEvalResult r = eval::RunDoorEval(o, a.out_dir);
+  std::cout << r.BriefReport() << "\nwrote " << a.out_dir << "/summary.json\n";
+  return 0;
+}
+
+struct TrainDoorsArgs {
+  eval::DoorTrainOptions options;
+  std::string db, out, classes = "0", calibration = "calibrated";
+  bool quiet = false;
+};
+
+int RunTrainDoors(const TrainDoorsArgs& a, const std::string& command_line) {
+  eval::DoorTrainOptions o = a.options;
+  o.db = a.db;
+  o.dataset.door_classes = ParseClasses(a.classes);
+  if (a.calibration != "calibrated" && a.calibration != "uncalibrated") {
+    throw UsageError("--calibration: calibrated or uncalibrated");
+  }
+  if (o.split != "train" && o.split != "test" && o.split != "all") throw UsageError("--split: train, test or all");
+  o.calibrated = a.calibration == "calibrated";
+  o.command_line = command_line;
+  o.progress = a.quiet ? nullptr : &std::cerr;
+  const eval::DoorTrainResult r = eval::TrainDoorWeights(o, a.out);
+  std::cout << "train doors: " << r.images << " images, " << r.positives << " door and " << r.negatives
+            << " non-door samples; weights";
+  for (std::size_t i = 0; i < doors::kNumCues; ++i) {
+    std::cout << " " << doors::CueName(i) << "=" << r.weights.weights[i];
+  }
+  std::cout << "; threshold " << r.weights.threshold << "\nwrote " << a.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddDoorsCommands(CLI::App* app, CommandTable* table) {
+  CLI::App* eval = app->get_subcommand("eval");
+  CLI::App* ed = eval->add_subcommand("doors", "Door detection: Table 5.1, ROCs, EERs, Fig. 5.14 (Ch. 5)");
+  ed->footer("Without --db, generates the simulator's door database into OUT/db (--sim-n images, --sim-seed).");
+  auto ea = std::make_shared<EvalDoorsArgs>();
+  eval::DoorEvalOptions& eo = ea->options;
+  ed->add_option("--db", ea->db, "Simulator door database or YOLO folder")->type_name("DIR");
+  ed->add_option("--out", ea->out_dir, "Output folder")->required()->type_name("DIR");
+  ed->add_option("--door-classes", ea->classes, "YOLO class ids counted as doors, comma separated")
+      ->capture_default_str();
+  ed->add_option("--states", eo.dataset.states, "Simulator door states counted: closed, ajar, open or all")
+      ->capture_default_str();
+  ed->add_option("--method", ea->methods, "adaboost, mcmc, ddmcmc, ddmcmc_90 (comma separated) or all")
+      ->capture_default_str();
+  ed->add_option("--weights", ea->weights, "Weights file (otsv train doors); default: the shipped ones")
+      ->type_name("W.json");
+  ed->add_option("--split", eo.split, "train, test or all (image i trains when i % 5 == 0)")->capture_default_str();
+  ed->add_option("--calibration", eo.calibration, "calibrated, uncalibrated or both")->capture_default_str();
+  ed->add_flag("--ablation", eo.ablation, "Single-cue and K1..K8 EERs (Fig. 5.20-5.23)");
+  ed->add_flag("--convergence", eo.convergence, "Score against iteration for MCMC and DDMCMC (Fig. 5.14)");
+  ed->add_option("--convergence-images", eo.convergence_images, "Images averaged for --convergence")
+      ->capture_default_str();
+  ed->add_option("--convergence-iterations", eo.convergence_iterations, "Iterations per chain for --convergence")
+      ->capture_default_str();
+  ed->add_option("--max-images", eo.max_images, "At most this many images of the split (0: all)")
+      ->capture_default_str();
+  ed->add_option("--max-width", eo.max_width_px, "Scale larger images down to this width")->capture_default_str();
+  ed->add_option("--sim-n", eo.sim_n, "Images of the generated database")->capture_default_str();
+  ed->add_option("--sim-seed", eo.sim_seed, "Seed of the generated database")->capture_default_str();
+  ed->add_option("--seed", eo.detector.seed, "Seed of the chains")->capture_default_str();
+  ed->add_option("--max-doors", eo.detector.max_doors, "Doors searched per image")->capture_default_str();
+  ed->add_option("--max-iterations", eo.detector.mcmc.max_iterations, "Iterations per chain")->capture_default_str();
+  ed->add_option("--rejections", eo.detector.mcmc.max_consecutive_rejections,
+                 "Stop a chain after this many consecutive rejections")
+      ->capture_default_str();
+  ed->add_flag("--skip-bad", eo.dataset.skip_bad, "Skip bad items with a warning instead of failing");
+  ed->add_flag("--quiet", ea->quiet, "No progress lines on stderr");
+  table->Add(ed, [ea] { return RunEvalDoors(*ea); });
+
+  CLI::App* train = app->add_subcommand("train", "Training of weights");
+  train->require_subcommand(0, 1);
+  CLI::App* td = train->add_subcommand("doors", "Adaboost weights of the door cues (Sec. 5.4)");
+  td->footer("Without --db, generates a simulator door database (--sim-n, --sim-seed) in a temporary folder.");
+  auto ta = std::make_shared<TrainDoorsArgs>();
+  eval::DoorTrainOptions& to = ta->options;
+  td->add_option("--db", ta->db, "Simulator door database or YOLO folder")->type_name("DIR");
+  td->add_option("--out", ta->out, "Weights file to write")->required()->type_name("W.json");
+  td->add_option("--split", to.split, "train, test or all")->capture_default_str();
+  td->add_option("--calibration", ta->calibration, "calibrated or uncalibrated")->capture_default_str();
+  td->add_option("--door-classes", ta->classes, "YOLO class ids counted as doors")->capture_default_str();
+  td->add_option("--states", to.dataset.states, "Simulator door states counted")->capture_default_str();
+  td->add_option("--rounds", to.adaboost.rounds, "Adaboost rounds")->capture_default_str();
+  td->add_option("--sim-n", to.sim_n, "Images of the generated database")->capture_default_str();
+  td->add_option("--sim-seed", to.sim_seed, "Seed of the generated database")->capture_default_str();
+  td->add_flag("--skip-bad", to.dataset.skip_bad, "Skip bad items with a warning instead of failing");
+  td->add_flag("--quiet", ta->quiet, "No progress lines on stderr");
+  table->Add(td, [ta] {
+    std::string cmd = "otsv train doors";
+    if (!ta->db.empty()) cmd += " --db " + ta->db;
+    cmd += " --split " + ta->options.split + " --calibration " + ta->calibration + " --rounds " +
+           std::to_string(ta->options.adaboost.rounds);
+    if (ta->db.empty()) {
+      cmd += " --sim-n " + std::to_string(ta->options.sim_n) + " --sim-seed " + std::to_string(ta->options.sim_seed);
+    }
+    cmd += " --out " + ta->out;
+    return RunTrainDoors(*ta, cmd);
+  });
+}
+
+}  // namespace otsv::cli

@@ -1,0 +1,61 @@
+#pragma once
+
+// The cue weights alpha_i, beta_j of Eq. (5.4) and (5.8), found by Adaboost (Sec. 5.4),
+// and the weights file that carries them (`otsv train doors` writes it; the detectors and
+// `otsv eval doors --weights` read it). Format "otsv-door-weights", version 1, JSON:
+//
+//   {"format": "otsv-door-weights", "version": 1,
+//    "cues": ["width", "ratio", ...],        // the cue set, in order (door_model.h)
+//    "calibration": "calibrated" | "uncalibrated",
+//    "weights": [11 numbers >= 0],            // per cue, the sum of its rounds' alpha_n
+//    "threshold": t,                          // operating score threshold, in [0, 1]
+//    "typical_door_score": s,                 // median score of the training doors
+//    "stumps": [{"cue": "width", "threshold": x, "alpha": a}, ...],  // Eq. (5.21)
+//    "training": {...}}                       // how they were made (free-form)
+//
+// A file whose cue list differs from this build's (weights from another cue set) is
+// refused with a message naming the file and the first differing cue.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "otsv/doors/door_model.h"
+
+namespace otsv::doors {
+
+// One weak classifier of Eq. (5.21): h(x) = +1 when cue >= threshold, else -1.
+struct Stump {
+  int cue = 0;
+  double threshold = 0;
+  double alpha = 0;
+};
+
+struct DoorWeights {
+  CueVector weights{};  // alpha_i (prior) and beta_j (data), Eq. (5.4), (5.8)
+  bool calibrated = true;
+  double threshold = 0.5;
+  double typical_door_score = 0.8;
+  std::vector<Stump> stumps;
+  std::string training_json = "{}";  // the "training" object, serialised
+
+  // All weights 1: the unweighted score of Fig. 5.14.
+  static DoorWeights Uniform(bool calibrated);
+  // E(d) = sum_i w_i c_i / sum_i w_i (Eq. 5.3 with the weights normalised to sum 1).
+  double Score(const CueVector& cues) const;
+  // The strong classifier's margin sum_n alpha_n h_n(x) / sum_n alpha_n, in [-1, 1]
+  // (Eq. 5.21 without the sign).
+  double StumpMargin(const CueVector& cues) const;
+};
+
+// Throws InputError naming the file (and the field) for a missing or unreadable file,
+// malformed JSON, a wrong format or version, another cue set, or bad values.
+DoorWeights ReadDoorWeights(const std::filesystem::path& path);
+// The same for the text of a weights file; `path` names it in messages.
+DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::path& path);
+// Written atomically.
+void WriteDoorWeights(const std::filesystem::path& path, const DoorWeights& weights);
+
+}  // namespace otsv::doors

@@ -1,0 +1,161 @@
+#include "otsv/doors/weights.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "otsv/base/atomic_file.h"
+#include "otsv/base/error.h"
+
+namespace otsv::doors {
+namespace {
+
+constexpr const char* kFormat = "otsv-door-weights";
+constexpr int kVersion = 1;
+
+int CueIndex(const std::string& name) {
+  for (std::size_t i = 0; i < kNumCues; ++i) {
+    if (CueName(i) == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+double FiniteNumber(const nlohmann::json& j, const std::filesystem::path& path, const std::string& field) {
+  if (!j.is_number()) throw InputError(path, field + ": not a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw InputError(path, field + ": not finite");
+  return v;
+}
+
+}  // namespace
+
+DoorWeights DoorWeights::Uniform(bool calibrated) {
+  DoorWeights w;
+  w.weights.fill(1.0);
+  w.calibrated = calibrated;
+  return w;
+}
+
+double DoorWeights::Score(const CueVector& cues) const {
+  double sum = 0, total = 0;
+  for (std::size_t i = 0; i < kNumCues; ++i) {
+    sum += weights[i] * cues[i];
+    total += weights[i];
+  }
+  return total > 0 ? sum / total : 0.0;
+}
+
+double DoorWeights::StumpMargin(const CueVector& cues) const {
+  double sum = 0, total = 0;
+  for (const Stump& s : stumps) {
+    sum += s.alpha * (cues[s.cue] >= s.threshold ? 1.0 : -1.0);
+    total += std::abs(s.alpha);
+  }
+  return total > 0 ? sum / total : 0.0;
+}
+
+DoorWeights ReadDoorWeights(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open the weights file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseDoorWeights(text.str(), path);
+}
+
+DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::path& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(path, "not a JSON object");
+  if (!j.contains("format") || j["format"] != kFormat) {
+    throw InputError(path, std::string("format: not an ") + kFormat + " file");
+  }
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kVersion) {
+    throw InputError(path, "version: only version " + std::to_string(kVersion) + " is supported");
+  }
+  for (const char* field : {"cues", "weights", "calibration", "threshold"}) {
+    if (!j.contains(field)) throw InputError(path, std::string(field) + ": missing");
+  }
+  const auto& cues = j["cues"];
+  if (!cues.is_array()) throw InputError(path, "cues: not an array");
+  for (std::size_t i = 0; i < std::max(cues.size(), kNumCues); ++i) {
+    const std::string expected = i < kNumCues ? std::string(CueName(i)) : "(none)";
+    const std::string got = i < cues.size() && cues[i].is_string() ? cues[i].get<std::string>() : "(none)";
+    if (got != expected) {
+      throw InputError(path, "cues[" + std::to_string(i) + "]: '" + got + "' where this build has '" + expected +
+                                 "': weights from another cue set");
+    }
+  }
+  DoorWeights w;
+  const auto& weights = j["weights"];
+  if (!weights.is_array() || weights.size() != kNumCues) {
+    throw InputError(path, "weights: needs " + std::to_string(kNumCues) + " numbers");
+  }
+  double total = 0;
+  for (std::size_t i = 0; i < kNumCues; ++i) {
+    w.weights[i] = FiniteNumber(weights[i], path, "weights[" + std::to_string(i) + "]");
+    if (w.weights[i] < 0) throw InputError(path, "weights[" + std::to_string(i) + "]: negative");
+    total += w.weights[i];
+  }
+  if (!(total > 0)) throw InputError(path, "weights: all zero");
+  const std::string calibration = j["calibration"].is_string() ? j["calibration"].get<std::string>() : "";
+  if (calibration != "calibrated" && calibration != "uncalibrated") {
+    throw InputError(path, "calibration: must be \"calibrated\" or \"uncalibrated\"");
+  }
+  w.calibrated = calibration == "calibrated";
+  w.threshold = FiniteNumber(j["threshold"], path, "threshold");
+  if (w.threshold < 0 || w.threshold > 1) throw InputError(path, "threshold: outside [0, 1]");
+  if (j.contains("typical_door_score")) {
+    w.typical_door_score = FiniteNumber(j["typical_door_score"], path, "typical_door_score");
+  }
+  if (j.contains("stumps")) {
+    if (!j["stumps"].is_array()) throw InputError(path, "stumps: not an array");
+    for (std::size_t k = 0; k < j["stumps"].size(); ++k) {
+      const auto& s = j["stumps"][k];
+      const std::string field = "stumps[" + std::to_string(k) + "]";
+      if (!s.is_object() || !s.contains("cue") || !s["cue"].is_string() || !s.contains("threshold") ||
+          !s.contains("alpha")) {
+        throw InputError(path, field + ": needs cue, threshold and alpha");
+      }
+      Stump st;
+      st.cue = CueIndex(s["cue"].get<std::string>());
+      if (st.cue < 0) throw InputError(path, field + ".cue: unknown cue '" + s["cue"].get<std::string>() + "'");
+      st.threshold = FiniteNumber(s["threshold"], path, field + ".threshold");
+      st.alpha = FiniteNumber(s["alpha"], path, field + ".alpha");
+      w.stumps.push_back(st);
+    }
+  }
+  if (j.contains("training")) w.training_json = j["training"].dump();
+  return w;
+}
+
+void WriteDoorWeights(const std::filesystem::path& path, const DoorWeights& w) {
+  nlohmann::ordered_json j;
+  j["format"] = kFormat;
+  j["version"] = kVersion;
+  nlohmann::ordered_json cues = nlohmann::ordered_json::array();
+  nlohmann::ordered_json weights = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < kNumCues; ++i) {
+    cues.push_back(std::string(CueName(i)));
+    weights.push_back(w.weights[i]);
+  }
+  j["cues"] = cues;
+  j["calibration"] = w.calibrated ? "calibrated" : "uncalibrated";
+  j["weights"] = weights;
+  j["threshold"] = w.threshold;
+  j["typical_door_score"] = w.typical_door_score;
+  nlohmann::ordered_json stumps = nlohmann::ordered_json::array();
+  for (const Stump& s : w.stumps) {
+    stumps.push_back({{"cue", std::string(CueName(s.cue))}, {"threshold", s.threshold}, {"alpha", s.alpha}});
+  }
+  j["stumps"] = stumps;
+  j["training"] = nlohmann::ordered_json::parse(w.training_json);
+  WriteFileAtomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace otsv::doors

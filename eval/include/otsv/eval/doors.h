@@ -1,0 +1,95 @@
+#pragma once
+
+// `otsv eval doors` and `otsv train doors` (Ch. 5 of the dissertation): the door detectors
+// of otsv/doors/detector.h on the simulator's door database or a YOLO folder.
+//
+// eval writes into --out:
+//   detections_<method>.csv  image, x_l x_r y_lt y_lb y_rt y_rb, box, score, match
+//   roc_<method>.csv         detection rate and false positives per image as the score
+//                            threshold sweeps, one-to-one matching at box IoU 0.5 and 0.3
+//   candidates_roc.csv       the line-pair candidates scored by E(d): TPR against FPR
+//   table_5_1.csv            TP and FP of each method at its operating threshold
+//   ablation.csv             (--ablation) single-cue and K1..K8 candidate-level EERs
+//   convergence.csv          (--convergence) mean best score against iteration
+//   summary.json             metrics per method, timing, config
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "otsv/doors/adaboost.h"
+#include "otsv/doors/detector.h"
+#include "otsv/doors/weights.h"
+#include "otsv/eval/door_dataset.h"
+#include "otsv/eval/output.h"
+
+namespace otsv::eval {
+
+struct DoorEvalOptions {
+  std::filesystem::path db;  // empty: generate the simulator database into OUT/db
+  int sim_n = 600;           // images of the generated database
+  std::uint32_t sim_seed = 1;
+  DoorDatasetOptions dataset;
+  std::string split = "test";
+  // adaboost, mcmc, ddmcmc, ddmcmc_90 (DDMCMC with the 90% early stop).
+  std::vector<std::string> methods = {"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"};
+  std::filesystem::path weights;  // empty: the shipped default for the calibration
+  // "calibrated" uses the floor homography when the data has one; "uncalibrated" never;
+  // "both" runs DDMCMC both ways (Fig. 5.19) besides the methods.
+  std::string calibration = "calibrated";
+  bool ablation = false;
+  bool convergence = false;
+  int convergence_images = 10;
+  int convergence_iterations = 2000;
+  int max_images = 0;      // 0: all of the split
+  int max_width_px = 320;  // larger images are scaled down to this width first
+  doors::DetectorOptions detector;
+  std::ostream* progress = nullptr;
+
+  bool Check(std::string* error) const;
+};
+
+struct DoorMethodResult {
+  std::string method;
+  int images = 0, gt_doors = 0, tp = 0, fp = 0;
+  double detection_rate = 0, fp_per_image = 0;
+  double detection_rate_iou30 = 0, fp_per_image_iou30 = 0;
+  double detection_rate_at_005_fppi = 0;  // best rate on the ROC with <= 0.05 FP/image
+  double fps = 0;                         // images per second, scene + detection, one core
+  double operating_threshold = 0;
+};
+
+struct DoorEvalResult {
+  std::vector<DoorMethodResult> methods;
+  double candidate_eer = 0;
+  Summary summary;
+  std::string BriefReport() const;
+};
+
+DoorEvalResult RunDoorEval(const DoorEvalOptions& options, const std::filesystem::path& out_dir);
+
+struct DoorTrainOptions {
+  std::filesystem::path db;  // empty: generate a simulator database into a temp folder
+  int sim_n = 600;
+  std::uint32_t sim_seed = 7;
+  DoorDatasetOptions dataset;
+  std::string split = "train";
+  bool calibrated = true;
+  doors::AdaboostOptions adaboost;
+  doors::SampleOptions samples;
+  int max_width_px = 320;
+  std::string command_line;  // recorded in the weights file
+  std::ostream* progress = nullptr;
+};
+
+struct DoorTrainResult {
+  doors::DoorWeights weights;
+  int images = 0, positives = 0, negatives = 0;
+};
+
+DoorTrainResult TrainDoorWeights(const DoorTrainOptions& options, const std::filesystem::path& out_weights);
+
+}  // namespace otsv::eval

@@ -142,6 +142,7 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   td->add_option("--door-classes", ta->classes, "YOLO class ids counted as doors")->capture_default_str();
   td->add_option("--states", to.dataset.states, "Simulator door states counted")->capture_default_str();
   td->add_option("--rounds", to.adaboost.rounds, "Adaboost rounds")->capture_default_str();
+  td->add_option("--mining-rounds", to.mining_rounds, "Rounds of hard-negative mining")->capture_default_str();
   td->add_option("--sim-n", to.sim_n, "Images of the generated database")->capture_default_str();
   td->add_option("--sim-seed", to.sim_seed, "Seed of the generated database")->capture_default_str();
   td->add_flag("--skip-bad", to.dataset.skip_bad, "Skip bad items with a warning instead of failing");
@@ -150,7 +151,8 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
     std::string cmd = "otsv train doors";
     if (!ta->db.empty()) cmd += " --db " + ta->db;
     cmd += " --split " + ta->options.split + " --calibration " + ta->calibration + " --rounds " +
-           std::to_string(ta->options.adaboost.rounds);
+           std::to_string(ta->options.adaboost.rounds) + " --mining-rounds " +
+           std::to_string(ta->options.mining_rounds);
     if (ta->db.empty()) {
       cmd += " --sim-n " + std::to_string(ta->options.sim_n) + " --sim-seed " + std::to_string(ta->options.sim_seed);
     }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -25,6 +26,14 @@ using doors::DoorHypothesis;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// CPU time of the calling thread: on a shared machine the wall time of one core's work
+// also counts the time the scheduler gave other processes.
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 // An image of the data set, scaled to at most max_width_px, with its labels scaled too.
 struct LoadedImage {
@@ -269,27 +278,35 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     const bool uncal = method == "ddmcmc_uncalibrated";
     const doors::DoorWeights& w = uncal ? uncal_weights : weights;
     const doors::DetectorOptions dopt = MethodOptions(uncal ? "ddmcmc" : method, o.detector);
-    CsvTable dets({"image", "x_l", "x_r", "y_lt", "y_lb", "y_rt", "y_rb", "box_x0", "box_y0", "box_x1", "box_y1",
-                   "score", "match_iou50", "match_iou30"});
+    std::vector<std::string> det_header = {"image", "x_l", "x_r", "y_lt", "y_lb", "y_rt", "y_rb", "box_x0", "box_y0",
+                                           "box_x1", "box_y1", "score", "match_iou50", "match_iou30"};
+    for (std::size_t i = 0; i < doors::kNumCues; ++i) det_header.push_back(std::string(doors::CueName(i)));
+    CsvTable dets(det_header);
     std::vector<ScoredMatch> scored;
-    double seconds = 0;
+    double seconds = 0, cpu_seconds = 0;
     Progress progress("eval doors " + method, items.size(), o.progress);
     int images = 0;
     for (const DoorImage* item : items) {
       const LoadedImage im = Load(*item, ds, calibrated && !uncal, o.max_width_px);
       const auto t0 = Clock::now();
+      const double c0 = ThreadCpuSeconds();
       const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
       doors::DetectorOptions per_image = dopt;
       per_image.seed = dopt.seed * 1000003u + static_cast<std::uint32_t>(item->index);
       const std::vector<DoorHypothesis> found = doors::DetectDoors(scene, w, per_image);
       seconds += Seconds(t0, Clock::now());
+      cpu_seconds += ThreadCpuSeconds() - c0;
       ++images;
       const auto m50 = MatchDetections(found, im, 0.5);
       const auto m30 = MatchDetections(found, im, 0.3);
       for (std::size_t k = 0; k < found.size(); ++k) {
         const auto& d = found[k];
-        dets.AddRow({im.name, Fmt(d.x_l), Fmt(d.x_r), Fmt(d.y_lt), Fmt(d.y_lb), Fmt(d.y_rt), Fmt(d.y_rb), Fmt(d.BoxX0()),
-                     Fmt(d.BoxY0()), Fmt(d.BoxX1()), Fmt(d.BoxY1()), Fmt(d.score), ToString(m50[k]), ToString(m30[k])});
+        std::vector<std::string> row = {im.name,         Fmt(d.x_l),      Fmt(d.x_r),      Fmt(d.y_lt),
+                                        Fmt(d.y_lb),     Fmt(d.y_rt),     Fmt(d.y_rb),     Fmt(d.BoxX0()),
+                                        Fmt(d.BoxY0()),  Fmt(d.BoxX1()),  Fmt(d.BoxY1()),  Fmt(d.score),
+                                        ToString(m50[k]), ToString(m30[k])};
+        for (double c : d.cues) row.push_back(FormatNumber(c, 3));
+        dets.AddRow(row);
         scored.push_back({d.score, m50[k], m30[k]});
       }
       if (mi == 0) {
@@ -333,7 +350,8 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     for (const auto& p : roc) {
       if (p.fppi50 <= 0.05) r.detection_rate_at_005_fppi = std::max(r.detection_rate_at_005_fppi, p.rate50);
     }
-    r.fps = seconds > 0 ? images / seconds : 0;
+    r.fps = cpu_seconds > 0 ? images / cpu_seconds : 0;
+    r.fps_wall = seconds > 0 ? images / seconds : 0;
     table51.AddRow({method, std::to_string(r.tp), std::to_string(r.fp), std::to_string(gt_total),
                     std::to_string(images), Fmt(r.operating_threshold)});
     result.methods.push_back(r);
@@ -478,6 +496,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
   const cv::Size sz = Load(*items.front(), ds, false, o.max_width_px).image.size();
   for (const auto& r : result.methods) {
     summary.timing[fmt::format("fps_{}_{}x{}", r.method, sz.width, sz.height)] = r.fps;
+    summary.timing[fmt::format("fps_wall_{}_{}x{}", r.method, sz.width, sz.height)] = r.fps_wall;
   }
   summary.config = {{"db", db.string()},
                     {"simulator", ds.simulator},
@@ -535,22 +554,53 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     ++images;
     progress.Tick();
   }
-  if (temp) fs::remove_all(*temp);
   DoorTrainResult r;
   r.images = images;
-  for (const auto& s : samples) (s.door ? r.positives : r.negatives) += 1;
-  if (r.positives == 0 || r.negatives == 0) {
-    throw InputError(db, "training needs doors and non-doors; the '" + o.split + "' split has " +
-                             std::to_string(r.positives) + " door and " + std::to_string(r.negatives) +
-                             " non-door samples");
-  }
+  auto count = [&] {
+    r.positives = r.negatives = 0;
+    for (const auto& s : samples) (s.door ? r.positives : r.negatives) += 1;
+    if (r.positives == 0 || r.negatives == 0) {
+      throw InputError(db, "training needs doors and non-doors; the '" + o.split + "' split has " +
+                               std::to_string(r.positives) + " door and " + std::to_string(r.negatives) +
+                               " non-door samples");
+    }
+  };
+  count();
   r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
+  int mined = 0;
+  for (int round = 0; round < o.mining_rounds; ++round) {
+    Progress mining("train doors: hard negatives", (items.size() + o.mining_stride - 1) / o.mining_stride, o.progress);
+    for (std::size_t k = 0; k < items.size(); k += o.mining_stride) {
+      const LoadedImage im = Load(*items[k], ds, calibrated, o.max_width_px);
+      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
+      doors::DetectorOptions d;
+      d.method = doors::DetectorMethod::kDdmcmc;
+      d.min_score = 0;
+      d.seed = 7919u * (round + 1) + static_cast<std::uint32_t>(items[k]->index);
+      for (const auto& h : doors::DetectDoors(scene, r.weights, d)) {
+        double best = 0;
+        for (const auto& g : im.doors) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
+        for (const auto& g : im.ignored) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
+        if (best < o.samples.negative_iou) {
+          samples.push_back({h.cues, false});
+          ++mined;
+        }
+      }
+      mining.Tick();
+    }
+    count();
+    r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
+  }
+  if (temp) fs::remove_all(*temp);
   nlohmann::json training = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
                              {"split", o.split},
                              {"images", images},
                              {"positives", r.positives},
                              {"negatives", r.negatives},
                              {"rounds", o.adaboost.rounds},
+                             {"mining_rounds", o.mining_rounds},
+                             {"mining_stride", o.mining_stride},
+                             {"mined_negatives", mined},
                              {"command", o.command_line}};
   if (o.db.empty()) training["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
   r.weights.training_json = training.dump();

@@ -384,11 +384,13 @@ double BottomGapCue(const DoorScene& s, const Clamped& c) {
         imax = k;
       }
     }
-    const double ends = 0.25 * (s.gray.at<std::uint8_t>(yc - r, x) + s.gray.at<std::uint8_t>(yc - r + 1, x) +
-                                s.gray.at<std::uint8_t>(yc + r, x) + s.gray.at<std::uint8_t>(yc + r - 1, x));
+    // An extremum, not a step: it must stand out from the profile's ends on both sides.
+    const double above = 0.5 * (s.gray.at<std::uint8_t>(yc - r, x) + s.gray.at<std::uint8_t>(yc - r + 1, x));
+    const double below = 0.5 * (s.gray.at<std::uint8_t>(yc + r, x) + s.gray.at<std::uint8_t>(yc + r - 1, x));
     const int tol = s.options.gap_centre_tolerance_px;
-    const bool dark = std::abs(imin) <= tol && ends - vmin >= s.options.gap_min_contrast;
-    const bool bright = std::abs(imax) <= tol && vmax - ends >= s.options.gap_min_contrast;
+    const double c = s.options.gap_min_contrast;
+    const bool dark = std::abs(imin) <= tol && vmin <= std::min(above, below) - c;
+    const bool bright = std::abs(imax) <= tol && vmax >= std::max(above, below) + c;
     if (dark || bright) ++n_g;
   }
   return n_b > 0 ? static_cast<double>(n_g) / n_b : 0.0;
@@ -539,7 +541,8 @@ DoorScene BuildDoorScene(const cv::Mat& image, const std::optional<FloorCalibrat
     const Eigen::Vector3d l = s.floor_from_image.transpose() * Eigen::Vector3d(0, 0, 1);
     const double xc = 0.5 * (s.width - 1);
     s.horizon_row = std::abs(l.y()) > 1e-12 ? -(l.x() * xc + l.z()) / l.y() : 0.5 * (s.height - 1);
-  } else if (s.vanishing_point && s.vanishing_point->y() > 0.2 * s.height && s.vanishing_point->y() < 0.8 * s.height) {
+  } else if (s.vanishing_point && s.vanishing_point->y() > 0.2 * s.height && s.vanishing_point->y() < 0.8 * s.height &&
+             std::abs(s.vanishing_point->x() - 0.5 * s.width) < s.width) {
     s.horizon_row = s.vanishing_point->y();
   } else {
     s.horizon_row = 0.5 * (s.height - 1);

@@ -173,7 +173,9 @@ DoorHypothesis RunChain(const DoorScene& s, const DoorWeights& weights, Detector
                         const McmcOptions& o, const std::vector<DoorHypothesis>& excluded, std::mt19937* rng,
                         ChainTrace* trace) {
   auto score = [&](DoorHypothesis* d) {
-    if (d->x_r - d->x_l < o.min_width_px || Overlaps(*d, excluded, 0.2)) {
+    // Both edges inside the image (the database labels only whole doors; Sec. 5.1's
+    // model has both vertical lines in view).
+    if (d->x_r - d->x_l < o.min_width_px || d->x_l < 0 || d->x_r > s.width - 1.0 || Overlaps(*d, excluded, 0.2)) {
       d->cues = {};
       d->score = 0;
       return;
@@ -243,7 +245,8 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
   std::vector<DoorHypothesis> found;
   for (int k = 0; k < o.max_doors; ++k) {
     DoorHypothesis d = RunChain(s, weights, o.method, o.mcmc, found, &rng, k == 0 ? trace : nullptr);
-    if (d.score < min_score) break;
+    // Score 0: the chain never left the excluded zones or invalid states.
+    if (d.score <= 0 || d.score < min_score) break;
     found.push_back(d);
   }
   return found;

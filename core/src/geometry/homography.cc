@@ -52,7 +52,13 @@ Eigen::Matrix3d Normalised(const Eigen::Matrix3d& H) {
 }
 
 // The null vector of A (rows of the DLT), as H; throws when it is not unique.
-Eigen::Matrix3d SolveNullVector(const Eigen::MatrixXd& A) {
+Eigen::Matrix3d SolveNullVector(const Eigen::MatrixXd& A_in) {
+  // At least 9 rows, so that the SVD gives all 9 singular values (the minimal case has 8).
+  Eigen::MatrixXd A = A_in;
+  if (A.rows() < 9) {
+    A.conservativeResize(9, 9);
+    A.bottomRows(9 - A_in.rows()).setZero();
+  }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
   if (s.size() < 9 || s(7) < 1e-10 * s(0)) {

@@ -35,7 +35,7 @@ DoorWeights TrainAdaboost(const std::vector<TrainingSample>& samples, const Adab
                           bool calibrated);
 
 struct SampleOptions {
-  int max_negatives_per_image = 30;  // line-pair candidates far from every door
+  int max_negatives_per_image = 20;  // line-pair candidates far from every door
   int random_negatives_per_image = 5;
   double positive_iou = 0.5;         // a candidate this close to a door is a door sample
   double negative_iou = 0.3;         // below this with every door it is a non-door sample

@@ -58,7 +58,8 @@ struct DoorMethodResult {
   double detection_rate = 0, fp_per_image = 0;
   double detection_rate_iou30 = 0, fp_per_image_iou30 = 0;
   double detection_rate_at_005_fppi = 0;  // best rate on the ROC with <= 0.05 FP/image
-  double fps = 0;                         // images per second, scene + detection, one core
+  double fps = 0;       // images per second of thread CPU time, scene + detection, one core
+  double fps_wall = 0;  // the same in wall time (slower on a loaded machine)
   double operating_threshold = 0;
 };
 
@@ -81,6 +82,10 @@ struct DoorTrainOptions {
   doors::AdaboostOptions adaboost;
   doors::SampleOptions samples;
   int max_width_px = 320;
+  // Hard negatives: after training, DDMCMC runs on every mining_stride-th training image
+  // and its detections away from every door join the non-doors; then train again.
+  int mining_rounds = 2;
+  int mining_stride = 2;
   std::string command_line;  // recorded in the weights file
   std::ostream* progress = nullptr;
 };

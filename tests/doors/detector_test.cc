@@ -1,0 +1,125 @@
+#include "otsv/doors/detector.h"
+
+#include <gtest/gtest.h>
+
+#include "otsv/doors/default_weights.h"
+#include "otsv/sim/door_db.h"
+#include "synthetic_door.h"
+
+namespace otsv::doors {
+namespace {
+
+using testing::Calibration;
+using testing::MakeSyntheticDoor;
+
+// MCMC with uniform proposals is blind search (Sec. 5.5); its convergence is compared
+// with DDMCMC's below rather than asserted on its own.
+TEST(DetectDoors, LinePairsAndDdmcmcFindTheSyntheticDoor) {
+  const auto s = MakeSyntheticDoor();
+  const DoorScene scene = BuildDoorScene(s.image, Calibration());
+  const DoorWeights w = DefaultDoorWeights(true);
+  for (DetectorMethod m : {DetectorMethod::kAdaboost, DetectorMethod::kDdmcmc}) {
+    DetectorOptions o;
+    o.method = m;
+    o.max_doors = 1;
+    o.min_score = 0;
+    const auto found = DetectDoors(scene, w, o);
+    ASSERT_EQ(found.size(), 1u) << ToString(m);
+    EXPECT_GT(HypothesisIou(found[0], s.door, 320, 240), 0.7) << ToString(m);
+  }
+}
+
+TEST(RunChain, DataDrivenProposalsConvergeFaster) {
+  const auto s = MakeSyntheticDoor();
+  const DoorScene scene = BuildDoorScene(s.image, Calibration());
+  const DoorWeights w = DefaultDoorWeights(true);
+  McmcOptions o;
+  o.max_iterations = 600;
+  o.max_consecutive_rejections = 10000;
+  double mcmc_at_50 = 0, dd_at_50 = 0;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    std::mt19937 a(seed), b(seed);
+    ChainTrace tm, td;
+    RunChain(scene, w, DetectorMethod::kMcmc, o, {}, &a, &tm);
+    const DoorHypothesis best = RunChain(scene, w, DetectorMethod::kDdmcmc, o, {}, &b, &td);
+    ASSERT_EQ(td.best_score.size(), 600u);
+    for (std::size_t k = 1; k < td.best_score.size(); ++k) ASSERT_GE(td.best_score[k], td.best_score[k - 1]);
+    EXPECT_DOUBLE_EQ(td.best_score.back(), best.score);
+    mcmc_at_50 += tm.best_score[49];
+    dd_at_50 += td.best_score[49];
+  }
+  EXPECT_GT(dd_at_50, mcmc_at_50);
+}
+
+TEST(DetectDoors, SequentialSearchExcludesTheFoundZone) {
+  const auto s = MakeSyntheticDoor();
+  const DoorScene scene = BuildDoorScene(s.image, Calibration());
+  DetectorOptions o;
+  o.max_doors = 3;
+  o.min_score = 0;
+  const auto found = DetectDoors(scene, DefaultDoorWeights(true), o);
+  ASSERT_GE(found.size(), 2u);
+  for (std::size_t i = 1; i < found.size(); ++i) {
+    const double overlap = std::min(found[i].x_r, found[0].x_r) - std::max(found[i].x_l, found[0].x_l);
+    EXPECT_LE(overlap, 0.2 * std::min(found[i].Width(), found[0].Width()) + 1e-9);
+    EXPECT_LE(found[i].score, found[0].score + 1e-9);
+  }
+}
+
+TEST(DetectDoors, FindsRenderedSimulatorDoorsNearTheirLabels) {
+  sim::DoorDbOptions so;
+  so.seed = 3;
+  so.n = 12;
+  sim::DoorDbGenerator gen(so);
+  const DoorWeights w = DefaultDoorWeights(true);
+  int doors = 0, found_doors = 0;
+  std::vector<double> dx_l, dx_r, dy_lb, dy_rb;
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  for (int i = 0; i < so.n && doors < 8; ++i) {
+    const sim::DoorDbSample sample = gen.Generate(i);
+    std::vector<DoorHypothesis> truth;
+    for (const auto& d : sample.doors) {
+      if (d.state != sim::DoorState::kClosed) continue;
+      DoorHypothesis h;
+      h.x_l = d.x_l;
+      h.x_r = d.x_r;
+      h.y_lt = d.y_lt;
+      h.y_lb = d.y_lb;
+      h.y_rt = d.y_rt;
+      h.y_rb = d.y_rb;
+      truth.push_back(h);
+    }
+    if (truth.empty()) continue;
+    const DoorScene scene = BuildDoorScene(sample.image, FloorCalibration{sample.image_from_floor, 0.30});
+    DetectorOptions o;
+    o.seed = 100 + i;
+    const auto found = DetectDoors(scene, w, o);
+    for (const auto& t : truth) {
+      ++doors;
+      for (const auto& f : found) {
+        if (f.score >= w.threshold && HypothesisIou(f, t, 320, 240) >= 0.5) {
+          ++found_doors;
+          dx_l.push_back(std::abs(f.x_l - t.x_l));
+          dx_r.push_back(std::abs(f.x_r - t.x_r));
+          dy_lb.push_back(std::abs(f.y_lb - t.y_lb));
+          dy_rb.push_back(std::abs(f.y_rb - t.y_rb));
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GE(doors, 6);
+  EXPECT_GE(found_doors, doors * 3 / 4) << found_doors << " of " << doors;
+  ASSERT_FALSE(dx_l.empty());
+  // Within tolerance of the label: the median edge within 4 px, the median bottom within 6.
+  EXPECT_LT(median(dx_l), 4.0);
+  EXPECT_LT(median(dx_r), 4.0);
+  EXPECT_LT(median(dy_lb), 6.0);
+  EXPECT_LT(median(dy_rb), 6.0);
+}
+
+}  // namespace
+}  // namespace otsv::doors

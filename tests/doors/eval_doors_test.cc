@@ -1,0 +1,102 @@
+#include "otsv/eval/doors.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "otsv/sim/door_db.h"
+#include "test_util.h"
+
+namespace otsv::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using otsv::testing::InputErrorOf;
+
+class EvalDoorsTest : public otsv::testing::TempDirTest {};
+
+TEST_F(EvalDoorsTest, RunsEndToEndOnATinyGeneratedDatabase) {
+  DoorEvalOptions o;
+  o.sim_n = 10;
+  o.split = "all";
+  o.methods = {"adaboost", "ddmcmc_90"};
+  o.ablation = true;
+  o.convergence = true;
+  o.convergence_images = 2;
+  o.convergence_iterations = 100;
+  o.detector.mcmc.max_iterations = 400;
+  const DoorEvalResult r = RunDoorEval(o, dir_ / "out");
+  for (const char* f : {"detections_adaboost.csv", "detections_ddmcmc_90.csv", "roc_adaboost.csv", "roc_ddmcmc_90.csv",
+                        "candidates_roc.csv", "table_5_1.csv", "ablation.csv", "convergence.csv", "summary.json",
+                        "db/db.json"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  }
+  const Summary s = ReadSummary(dir_ / "out" / "summary.json");
+  for (const char* m : {"adaboost", "ddmcmc_90"}) {
+    ASSERT_TRUE(s.metrics.contains(m)) << m;
+    for (const char* k : {"images", "gt_doors", "tp", "fp", "detection_rate", "fp_per_image", "eer"}) {
+      EXPECT_TRUE(s.metrics[m].contains(k)) << m << "." << k;
+    }
+    EXPECT_EQ(s.metrics[m]["images"], 10);
+    EXPECT_GE(s.metrics[m]["detection_rate"].get<double>(), 0.0);
+    EXPECT_LE(s.metrics[m]["detection_rate"].get<double>(), 1.0);
+  }
+  EXPECT_TRUE(s.timing.contains("fps_ddmcmc_90_320x240"));
+  for (const char* k : {"eer_K1", "eer_K8", "iters_to_90pct_mcmc", "iters_to_90pct_ddmcmc"}) {
+    EXPECT_TRUE(s.metrics.contains(k)) << k;
+  }
+  // The tiny database has closed doors, and the detector finds some of them.
+  EXPECT_GT(r.methods[1].gt_doors, 3);
+  EXPECT_GT(r.methods[1].tp, 0);
+  // Each detection line names its image and a match.
+  std::ifstream in(dir_ / "out" / "detections_ddmcmc_90.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("image,x_l,x_r", 0), 0u);
+}
+
+TEST_F(EvalDoorsTest, TrainsWeightsOnATinyDatabaseAndRefusesBadInput) {
+  sim::DoorDbOptions so;
+  so.n = 10;
+  so.seed = 4;
+  sim::WriteDoorDb(so, dir_ / "db");
+  DoorTrainOptions t;
+  t.db = dir_ / "db";
+  t.split = "all";
+  t.mining_stride = 3;
+  const DoorTrainResult r = TrainDoorWeights(t, dir_ / "w.json");
+  EXPECT_GT(r.positives, 3);
+  EXPECT_GT(r.negatives, r.positives);
+  EXPECT_NO_THROW(doors::ReadDoorWeights(dir_ / "w.json"));
+
+  // Weights trained with the calibration used on an uncalibrated run.
+  DoorEvalOptions o;
+  o.db = dir_ / "db";
+  o.weights = dir_ / "w.json";
+  o.calibration = "uncalibrated";
+  o.methods = {"adaboost"};
+  EXPECT_NE(InputErrorOf([&] { RunDoorEval(o, dir_ / "out"); }).find("calibration"), std::string::npos);
+
+  // A label for a missing image; with skip_bad, a warning and a count.
+  otsv::testing::WriteText(dir_ / "db" / "doors" / "000099.txt", "# x\n");
+  EXPECT_NE(InputErrorOf([&] { ReadDoorDataset(dir_ / "db"); }).find("missing image"), std::string::npos);
+  DoorDatasetOptions skip;
+  skip.skip_bad = true;
+  const DoorDataset ds = ReadDoorDataset(dir_ / "db", skip);
+  EXPECT_EQ(ds.skipped, 1u);
+  EXPECT_EQ(ds.images.size(), 10u);
+  fs::remove(dir_ / "db" / "doors" / "000099.txt");
+  // Coordinates outside the image.
+  otsv::testing::WriteText(dir_ / "db" / "doors" / "000002.txt",
+                           "# x\n10 50 -5 100 -5 100 10.5 0 400.5 100.5 0 closed 0 0.9 2 1 0 1 0\n");
+  const std::string msg = InputErrorOf([&] { ReadDoorDataset(dir_ / "db"); });
+  EXPECT_NE(msg.find("000002.txt:2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("outside"), std::string::npos) << msg;
+  // An empty database.
+  fs::create_directories(dir_ / "empty" / "images");
+  otsv::testing::WriteText(dir_ / "empty" / "db.json", R"({"format": "otsv-door-db", "width_px": 320, "height_px": 240})");
+  EXPECT_NE(InputErrorOf([&] { ReadDoorDataset(dir_ / "empty"); }).find("empty"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace otsv::eval

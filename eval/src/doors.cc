@@ -269,6 +269,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
       o.calibration == "both" ? doors::DefaultDoorWeights(false) : weights;
 
   CsvTable table51({"method", "true_positive", "false_positive", "gt_doors", "images", "threshold"});
+  int skipped_images = 0;
   std::vector<Candidate> candidates;
   int gt_total = 0;
   for (const auto& im : items) gt_total += static_cast<int>(im->doors.size());
@@ -287,10 +288,25 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     Progress progress("eval doors " + method, items.size(), o.progress);
     int images = 0;
     for (const DoorImage* item : items) {
-      const LoadedImage im = Load(*item, ds, calibrated && !uncal, o.max_width_px);
+      LoadedImage im;
+      doors::DoorScene scene;
       const auto t0 = Clock::now();
       const double c0 = ThreadCpuSeconds();
-      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
+      try {
+        im = Load(*item, ds, calibrated && !uncal, o.max_width_px);
+        scene = doors::BuildDoorScene(im.image, im.calibration);
+      } catch (const InputError& e) {
+        // A corrupt image or one too small for the line detector: fatal, or with
+        // --skip-bad one warning and a count.
+        if (!o.dataset.skip_bad) throw InputError(item->image_path, e.what());
+        if (mi == 0) {
+          ++skipped_images;
+          gt_total -= static_cast<int>(item->doors.size());  // a skipped image counts neither way
+          if (o.progress) *o.progress << "otsv: warning: " << item->image_path.string() << ": " << e.what() << " (skipped)\n";
+        }
+        progress.Tick();
+        continue;
+      }
       doors::DetectorOptions per_image = dopt;
       per_image.seed = dopt.seed * 1000003u + static_cast<std::uint32_t>(item->index);
       const std::vector<DoorHypothesis> found = doors::DetectDoors(scene, w, per_image);
@@ -514,6 +530,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                     {"seed", o.detector.seed},
                     {"max_width_px", o.max_width_px},
                     {"skipped_items", ds.skipped},
+                    {"skipped_images", skipped_images},
                     {"threads", 1}};
   if (o.db.empty()) summary.config["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
   WriteSummary(out_dir, summary);

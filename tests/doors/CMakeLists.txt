@@ -3,4 +3,4 @@ otsv_add_test(doors_test
   DEPS otsv::doors otsv::sim opencv_imgproc)
 otsv_add_test(eval_doors_test
   SOURCES eval_doors_test.cc
-  DEPS otsv::eval otsv::doors)
+  DEPS otsv::eval otsv::doors otsv::image)

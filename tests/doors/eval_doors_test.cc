@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "otsv/image/image_io.h"
 #include "otsv/sim/door_db.h"
 #include "test_util.h"
 
@@ -92,6 +93,21 @@ TEST_F(EvalDoorsTest, TrainsWeightsOnATinyDatabaseAndRefusesBadInput) {
   const std::string msg = InputErrorOf([&] { ReadDoorDataset(dir_ / "db"); });
   EXPECT_NE(msg.find("000002.txt:2"), std::string::npos) << msg;
   EXPECT_NE(msg.find("outside"), std::string::npos) << msg;
+  // An image too small for the line detector: fatal, or skipped with --skip-bad.
+  fs::remove(dir_ / "db" / "doors" / "000002.txt");
+  sim::WriteDoorDb(so, dir_ / "db2");
+  image::WriteImage(dir_ / "db2" / "images" / "000003.png", cv::Mat(16, 20, CV_8UC3, cv::Scalar(90, 90, 90)));
+  DoorEvalOptions small;
+  small.db = dir_ / "db2";
+  small.split = "all";
+  small.methods = {"adaboost"};
+  const std::string small_msg = InputErrorOf([&] { RunDoorEval(small, dir_ / "out_small"); });
+  EXPECT_NE(small_msg.find("000003.png"), std::string::npos) << small_msg;
+  EXPECT_NE(small_msg.find("too small"), std::string::npos) << small_msg;
+  small.dataset.skip_bad = true;
+  const DoorEvalResult sr = RunDoorEval(small, dir_ / "out_small");
+  EXPECT_EQ(sr.summary.config["skipped_images"], 1);
+  EXPECT_EQ(sr.methods[0].images, 9);
   // An empty database.
   fs::create_directories(dir_ / "empty" / "images");
   otsv::testing::WriteText(dir_ / "empty" / "db.json", R"({"format": "otsv-door-db", "width_px": 320, "height_px": 240})");

@@ -50,6 +50,8 @@ void AddEvalMergeCommand(CLI::App* eval, CommandTable* table);
 // --shard K/N of the evals and benches; a bad value is a UsageError (merge_command.cc).
 eval::Shard ParseShardOption(const std::string& text);
 void AddEvalPersonCommand(CLI::App* app, CommandTable* table);  // after AddEvalCommands
+// `eval doors` (under the eval group, so after AddEvalCommands) and the `train` group.
+void AddDoorsCommands(CLI::App* app, CommandTable* table);
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

@@ -325,6 +325,9 @@ std::vector<BuiltDoor> AddWallWithDoors(const WallSpec& wall, const std::vector<
     b.open_angle_deg = d.state == DoorState::kClosed ? 0.0 : d.open_angle_deg;
     b.width_m = d.width_m;
     b.height_m = d.height_m;
+    b.frame_width_m = d.frame_width_m;
+    b.frame_depth_m = d.frame_width_m > 0 ? d.frame_depth_m : 0.0;
+    b.recess_m = d.recess_m;
     built.push_back(b);
   }
   return built;

@@ -114,6 +114,10 @@ struct BuiltDoor {
   DoorState state = DoorState::kClosed;
   double open_angle_deg = 0.0;
   double width_m = 0.0, height_m = 0.0;
+  // The other vertical edges a camera sees beside each labelled one (DoorSpec's fields):
+  // the casing's inner and outer edges, frame_depth_m proud of the wall, the outer one
+  // frame_width_m out along the wall; the leaf's front face, recess_m behind the wall.
+  double frame_width_m = 0.0, frame_depth_m = 0.0, recess_m = 0.0;
 };
 
 // Appends the wall's front face split into pieces around the openings (no piece covers a

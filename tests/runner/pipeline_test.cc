@@ -54,6 +54,17 @@ struct Harness {
   }
 };
 
+// Resuming has no deadline (only stopping has): on a loaded machine the threads may wait
+// their turn, so this polls for a moving command for up to 5 s.
+bool MovesAgainAfter(const RecordingLink& link, std::int64_t from_ns) {
+  const std::int64_t give_up_ns = Now() + 5'000'000'000LL;
+  while (Now() < give_up_ns) {
+    if (link.MovedBetween(from_ns, Now())) return true;
+    Sleep(0.02);
+  }
+  return false;
+}
+
 bool HasStop(const RunStats& stats, const std::string& reason_part) {
   for (const StopEvent& e : stats.stops) {
     if (e.reason.find(reason_part) != std::string::npos) return true;
@@ -66,7 +77,7 @@ bool HasStop(const RunStats& stats, const std::string& reason_part) {
 std::int64_t InjectAndExpectStop(Harness* h, const std::function<void()>& inject, const std::function<void()>& clear) {
   h->Start();
   Sleep(0.5);
-  EXPECT_TRUE(h->link.MovedBetween(h->start_ns, Now())) << "the robot never drove before the fault";
+  EXPECT_TRUE(MovesAgainAfter(h->link, h->start_ns)) << "the robot never drove before the fault";
   const std::int64_t fault_ns = Now();
   inject();
   Sleep(0.6);
@@ -92,9 +103,8 @@ TEST(PipelineFaultTest, CameraDisappearsAndComesBack) {
   Harness h;
   const std::int64_t back_ns =
       InjectAndExpectStop(&h, [&] { h.source.disconnected = true; }, [&] { h.source.disconnected = false; });
-  Sleep(0.4);
   // Conditions are good again: the robot resumes.
-  EXPECT_TRUE(h.link.MovedBetween(back_ns, Now()));
+  EXPECT_TRUE(MovesAgainAfter(h.link, back_ns));
   const RunStats stats = h.Stop();
   EXPECT_TRUE(HasStop(stats, "source: /dev/fake0: no frame (camera disconnected?)")) << stats.ToJson().dump();
   EXPECT_GT(stats.source_errors, 0);
@@ -104,8 +114,7 @@ TEST(PipelineFaultTest, ProcessingException) {
   Harness h;
   const std::int64_t cleared_ns =
       InjectAndExpectStop(&h, [&] { h.capability.throw_now = true; }, [&] { h.capability.throw_now = false; });
-  Sleep(0.4);
-  EXPECT_TRUE(h.link.MovedBetween(cleared_ns, Now()));
+  EXPECT_TRUE(MovesAgainAfter(h.link, cleared_ns));
   const RunStats stats = h.Stop();
   EXPECT_TRUE(HasStop(stats, "processing exception: injected fault")) << stats.ToJson().dump();
   EXPECT_GT(stats.processing_errors, 0);

@@ -93,7 +93,7 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--seed", a->sim.seed, "--sim: seed of trial 0 (trial t uses seed + t)")->capture_default_str();
   cmd->add_option("--duration-s", a->sim.duration_s, "--sim: simulated seconds per trial")->capture_default_str();
   cmd->add_option("--walkers", a->sim.other_walkers, "--sim: other people walking around")->capture_default_str();
-  cmd->add_option("--follow-distance", a->sim.follow_distance_m, "--sim: success needs the person within this, m")
+  cmd->add_option("--follow-distance", a->sim.criterion.follow_distance_m, "--sim: success needs the person within this, m")
       ->capture_default_str();
   cmd->add_option("--jobs", a->sim.jobs, "--sim: trials in parallel (results do not depend on it)")
       ->capture_default_str();

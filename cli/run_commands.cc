@@ -1,6 +1,6 @@
-// otsv run teach|replay: the real-time runner (otsv/runner) on the simulator, a camera, a
+// otsv run teach|replay|follow: the real-time runner (otsv/runner) on the simulator, a camera, a
 // video, an image folder or a logged run, commanding the simulated robot, a robot over UDP
-// or none. `run follow` and `run doors` come with their capabilities.
+// or none. `run doors` comes with door tracking.
 
 #include <fmt/format.h>
 
@@ -25,7 +25,7 @@ void AddCommonFlags(CLI::App* c, RunFlags* f) {
   c->add_option("--sim", o.sim_scenario, "Source: the simulator in closed loop, this scenario (otsv sim list)");
   c->add_option("--seed", o.seed, "The scenario's seed")->capture_default_str();
   c->add_option("--sim-seed", o.sim_seed,
-                "The session's seed (noise, light); default: teach --seed, replay --seed + 1000 (the first trial "
+                "The session's seed (noise, light); default: teach and follow --seed, replay --seed + 1000 (the first trial "
                 "of eval pathfollow)");
   c->add_flag("--lockstep", o.lockstep,
               "Simulator: step when the command for the last frame is out (deterministic) instead of in real time");
@@ -94,6 +94,13 @@ int Report(const char* mode, const runner::RunResult& r) {
                              r.final_truth->y_m, r.final_truth->theta_rad);
   }
   if (r.teach_segments > 0) std::cout << fmt::format("teach.db: {} segments\n", r.teach_segments);
+  if (r.follow_truth) {
+    const runner::RunResult::FollowTruth& t = *r.follow_truth;
+    std::cout << fmt::format("person (truth): {} for {:.1f} s; in view {} of {} frames, distance mean {:.2f} m, max "
+                             "{:.2f} m; robot drove {:.2f} m\n",
+                             t.succeeded ? "followed" : "lost (" + t.failure + ")", t.time_followed_s,
+                             t.frames_in_view, t.frames, t.mean_distance_m, t.max_distance_m, t.path_length_m);
+  }
   std::cout << "wrote " << (r.out / "stats.json").string() << "\n";
   return 0;
 }
@@ -102,7 +109,7 @@ int Report(const char* mode, const runner::RunResult& r) {
 
 void AddRunCommands(CLI::App* app, CommandTable* table) {
   CLI::App* run = app->add_subcommand("run", "Run a pipeline live: simulator, camera, video, image folder or logged run");
-  run->footer("`run follow` and `run doors` come with person following and door detection.");
+  run->footer("`run doors` comes with door tracking (Sec. 5.8).");
   run->require_subcommand(0, 1);
 
   auto teach = std::make_shared<RunFlags>();
@@ -123,6 +130,28 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
   r->add_option("--start-offset-along", replay->options.start_along_m, "Simulator: start ahead, m");
   r->add_option("--start-offset-heading", replay->options.start_heading_deg, "Simulator: start turned left, degrees");
   table->Add(r, [replay] { return Report("replay", runner::RunReplay(Resolve(replay.get()))); });
+
+  auto follow = std::make_shared<RunFlags>();
+  CLI::App* f = run->add_subcommand(
+      "follow", "Follow a person with BSFS (Ch. 4) on a stereo pair (--camera and --camera2, a logged stereo run, or "
+                "--sim person_follow), commanding the robot by Eq. (4.5)");
+  AddCommonFlags(f, follow.get());
+  runner::RunOptions& fo = follow->options;
+  f->add_option("--person", fo.person_follow.person,
+                "Simulator: who walks (0, 1 white shirt, 2 yellow, 3 blue, 4 textured, 5 coloured like the walls)")
+      ->capture_default_str();
+  f->add_option("--person-speed", fo.person_follow.speed_mps, "Simulator: the walker's speed, m/s")->capture_default_str();
+  f->add_option("--duration-s", fo.person_follow.duration_s, "Simulator: the run's length, simulated s")
+      ->capture_default_str();
+  f->add_option("--walkers", fo.person_follow.other_walkers, "Simulator: other people walking around")
+      ->capture_default_str();
+  f->add_flag("--init-from-truth", fo.init_from_truth,
+              "Simulator: start BSFS from the person's true box in the first frame (as eval person --sim)");
+  f->add_option("--follow-distance", fo.follow_criterion.follow_distance_m,
+                "Simulator: the run fails when the person is farther than this for over 2 s, m")
+      ->capture_default_str();
+  f->add_option("--cascade", fo.bsfs.face.cascade_path, "Haar face cascade (Debian opencv-data)")->capture_default_str();
+  table->Add(f, [follow] { return Report("follow", runner::RunFollow(Resolve(follow.get()))); });
 }
 
 }  // namespace otsv::cli

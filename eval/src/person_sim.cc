@@ -32,7 +32,7 @@ bool PersonSimOptions::Check(std::string* error) const {
   if (!(duration_s > 0)) return fail("--duration-s must be > 0");
   if (jobs < 1) return fail("--jobs must be >= 1");
   if (width_px < 64 || height_px < 48) return fail("image size too small");
-  if (!(follow_distance_m > 0) || !(lost_timeout_s >= 0)) return fail("bad success criterion");
+  if (!criterion.Check(error)) return false;
   if (log_every < 1) return fail("log_every must be >= 1");
   return bsfs.Check(error);
 }
@@ -89,7 +89,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
                 "omega_radps", "distance_m", "in_view"});
   TrialOutcome out;
   const int frames = static_cast<int>(std::lround(o.duration_s / session.dt_s()));
-  double out_of_view_s = 0, too_far_s = 0, distance_sum = 0;
+  sim::FollowJudge judge(o.criterion);
   person::Mode last_mode = person::Mode::kDetection;
   for (int k = 0; k <= frames; ++k) {
     const sim::SimFrame& frame = session.frame();
@@ -109,9 +109,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
     last_mode = r.track.mode;
     out.boxes.push_back(r.track.found ? std::optional<cv::Rect2d>(r.track.box) : std::nullopt);
     out.truth.push_back(truth.left.box);
-    distance_sum += truth.left.distance_m;
-    out_of_view_s = in_view ? 0 : out_of_view_s + session.dt_s();
-    too_far_s = truth.left.distance_m <= o.follow_distance_m ? 0 : too_far_s + session.dt_s();
+    judge.Add(truth, session.dt_s());
     if (k % o.log_every == 0) {
       const bool both = r.track.found && truth.left.box.area() > 0;
       log.AddRow({FormatNumber(frame.t_s), std::string(person::ToString(r.track.mode)),
@@ -120,16 +118,13 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
                   FormatNumber(r.command.v_mps), FormatNumber(r.command.omega_radps),
                   FormatNumber(truth.left.distance_m), in_view ? "1" : "0"});
     }
-    if (out_of_view_s > o.lost_timeout_s || too_far_s > o.lost_timeout_s) {
-      out.failure = out_of_view_s > o.lost_timeout_s ? "out of view" : "too far";
-      out.time_followed_s = std::max(0.0, frame.t_s - o.lost_timeout_s);
-      break;
-    }
-    out.time_followed_s = frame.t_s;
+    if (judge.failed()) break;
     if (k < frames) session.Step(r.command.v_mps, r.command.omega_radps);
   }
-  out.succeeded = out.failure.empty();
-  out.mean_distance_m = distance_sum / std::max(1, out.frames);
+  out.failure = judge.failure();
+  out.succeeded = !judge.failed();
+  out.time_followed_s = judge.time_followed_s();
+  out.mean_distance_m = judge.mean_distance_m();
   out.path_length_m = session.path_length_m();
   log.Write(csv_path);
   return out;
@@ -208,8 +203,8 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"seed", o.seed},
                            {"duration_s", o.duration_s},
                            {"other_walkers", o.other_walkers},
-                           {"follow_distance_m", o.follow_distance_m},
-                           {"lost_timeout_s", o.lost_timeout_s},
+                           {"follow_distance_m", o.criterion.follow_distance_m},
+                           {"lost_timeout_s", o.criterion.lost_timeout_s},
                            {"init_from_truth", o.init_from_truth},
                            {"jobs", o.jobs},
                            {"k1", o.bsfs.control.k1},

@@ -75,4 +75,33 @@ Decision TeachCapability::Process(const Frame& frame) {
 
 io::TeachDatabase TeachCapability::Finish(const std::string& source_run) { return builder_.Finish(camera_, source_run); }
 
+FollowCapability::FollowCapability(const person::BsfsOptions& options, std::optional<cv::Rect2d> initial_box)
+    : bsfs_(options), initial_box_(initial_box) {}
+
+std::vector<std::string> FollowCapability::DetailColumns() const {
+  return {"mode", "features", "disparity_px", "box_x", "box_y", "box_w", "box_h", "face"};
+}
+
+Decision FollowCapability::Process(const Frame& frame) {
+  if (frame.images.size() < 2 || frame.images[0].empty() || frame.images[1].empty()) {
+    throw InputError(fmt::format("person following needs a stereo pair, the frame has {} image(s)", frame.images.size()));
+  }
+  const person::BsfsFrame r = initial_box_ ? bsfs_.Initialize(frame.images[0], frame.images[1], *initial_box_)
+                                           : bsfs_.Process(frame.images[0], frame.images[1]);
+  initial_box_.reset();
+  const person::PersonTrack& t = r.track;
+  Decision out;
+  out.v_mps = r.command.v_mps;
+  out.omega_radps = r.command.omega_radps;
+  out.stop = !t.found;
+  out.state = std::string(person::ToString(t.mode));
+  out.saw = t.found ? fmt::format("person at x {:.0f} px, disparity {:.1f} px, {} features", t.box.x + t.box.width / 2,
+                                  t.disparity_px, t.features_kept)
+                    : fmt::format("no person ({} features)", t.features_kept);
+  out.why = t.found ? "Eq. (4.5): speed K1 / d, turn K2 p d" : "person not tracked (" + out.state + ")";
+  out.details = {out.state,       std::to_string(t.features_kept), F(t.disparity_px), F(t.box.x), F(t.box.y),
+                 F(t.box.width), F(t.box.height),                 t.face_seen ? "1" : "0"};
+  return out;
+}
+
 }  // namespace otsv::runner

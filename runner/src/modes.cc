@@ -3,22 +3,29 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <functional>
+#include <mutex>
 #include <numbers>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/runner/sim_link.h"
+#include "otsv/sim/person.h"
 
 namespace otsv::runner {
 namespace fs = std::filesystem;
 namespace {
+
+enum class Mode { kTeach, kReplay, kFollow };
 
 struct Assembly {
   std::unique_ptr<Source> source;
   SimSource* sim = nullptr;
   std::unique_ptr<RobotLink> link;
   std::uint32_t session_seed = 0;
+  std::shared_ptr<const sim::Person> person;  // follow in the simulator: who is followed
+  double stereo_baseline_m = 0.0;
 };
 
 // The replay start: the scenario's, offset along and across its heading (as
@@ -30,23 +37,40 @@ Pose2 OffsetStart(const Pose2& start, const RunOptions& o) {
           start.theta_rad + o.start_heading_deg * std::numbers::pi / 180.0};
 }
 
-Assembly Assemble(const RunOptions& o, bool teach, int max_frames) {
+// on_frame: see SimSourceOptions (simulator sources only).
+Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
+                  std::function<void(const sim::SimSession&)> on_frame = nullptr) {
   const Clock* clock = &DefaultClock();
+  const bool teach = mode == Mode::kTeach;
   Assembly a;
   if (!o.sim_scenario.empty()) {
-    sim::Scenario scenario = sim::MakeScenario(o.sim_scenario, o.seed);
+    sim::Scenario scenario;
+    if (mode == Mode::kFollow) {
+      // As `eval person --sim`'s trials: the scenario and the session share the seed.
+      sim::PersonFollowScenario scene = sim::MakePersonFollowScenario(o.person_follow, o.seed);
+      scenario = std::move(scene.scenario);
+      a.person = scene.person;
+      // As `eval person --sim`: frames 0 .. duration / dt.
+      if (max_frames == 0) max_frames = static_cast<int>(std::lround(o.person_follow.duration_s * scenario.rate_hz)) + 1;
+    } else {
+      scenario = sim::MakeScenario(o.sim_scenario, o.seed);
+    }
     sim::SessionOptions so;
-    a.session_seed = o.sim_seed >= 0 ? static_cast<std::uint32_t>(o.sim_seed) : (teach ? o.seed : o.seed + 1000u);
+    const std::uint32_t default_seed = mode == Mode::kReplay ? o.seed + 1000u : o.seed;
+    a.session_seed = o.sim_seed >= 0 ? static_cast<std::uint32_t>(o.sim_seed) : default_seed;
     so.seed = a.session_seed;
     so.camera = o.sim_camera;
     so.width_px = o.width_px;
     so.height_px = o.height_px;
-    so.replay = !teach;
-    if (!teach) so.start = OffsetStart(scenario.start, o);
+    so.replay = mode == Mode::kReplay;
+    so.stereo = mode == Mode::kFollow;
+    a.stereo_baseline_m = so.stereo_baseline_m;
+    if (mode == Mode::kReplay) so.start = OffsetStart(scenario.start, o);
     SimSourceOptions sso;
     sso.lockstep = o.lockstep;
     sso.teleop = teach;
     sso.max_frames = max_frames;
+    sso.on_frame = std::move(on_frame);
     auto sim = std::make_unique<SimSource>(std::move(scenario), so, sso, clock);
     a.sim = sim.get();
     a.source = std::move(sim);
@@ -99,10 +123,13 @@ nlohmann::json Config(const RunOptions& o, const std::string& mode, const Assemb
   return c;
 }
 
-RunResult Finish(const RunOptions& o, const Assembly& a, const std::string& mode, RunStats stats) {
+// extra: more top-level members of stats.json.
+RunResult Finish(const RunOptions& o, const Assembly& a, const std::string& mode, RunStats stats,
+                 const nlohmann::json& extra = nlohmann::json::object()) {
   RunResult result;
   result.out = o.out;
   nlohmann::json j = stats.ToJson();
+  for (const auto& [key, value] : extra.items()) j[key] = value;
   j["config"] = Config(o, mode, a);
   if (a.sim != nullptr) {
     const Pose2 truth = a.sim->session().frame().truth;
@@ -145,13 +172,14 @@ bool RunOptions::Check(std::string* error) const {
   if (!std::isfinite(start_lateral_m) || !std::isfinite(start_along_m) || !std::isfinite(start_heading_deg)) {
     return fail("start offsets must be finite");
   }
-  return pipeline.Check(error) && teach_options.Check(error) && replay_options.Check(error);
+  return pipeline.Check(error) && teach_options.Check(error) && replay_options.Check(error) && bsfs.Check(error) &&
+         person_follow.Check(error) && follow_criterion.Check(error);
 }
 
 RunResult RunTeach(const RunOptions& o) {
   std::string error;
   if (!o.Check(&error)) throw InputError("run teach: " + error);
-  Assembly a = Assemble(o, /*teach=*/true, o.max_frames);
+  Assembly a = Assemble(o, Mode::kTeach, o.max_frames);
   PipelineOptions po = o.pipeline;
   po.wall_clock_safety = !a.sim || !o.lockstep;
   const io::RunInfo info = a.source->Info();
@@ -176,7 +204,7 @@ RunResult RunReplay(const RunOptions& o) {
   // As `eval pathfollow`: a replay may take twice the teach run's frames and 10 s more.
   const int teach_frames = static_cast<int>(db.segments.back().last_frame + 1);
   const double rate = db.rate_hz > 0 ? db.rate_hz : o.rate_hz;
-  Assembly a = Assemble(o, /*teach=*/false, o.max_frames > 0 ? o.max_frames : static_cast<int>(2.0 * teach_frames + 10.0 * rate));
+  Assembly a = Assemble(o, Mode::kReplay, o.max_frames > 0 ? o.max_frames : static_cast<int>(2.0 * teach_frames + 10.0 * rate));
   const io::RunInfo info = a.source->Info();
   const io::CameraInfo& cam = info.cameras.at(0);
   if (cam.width_px != db.width_px || cam.height_px != db.height_px) {
@@ -191,6 +219,73 @@ RunResult RunReplay(const RunOptions& o) {
   po.wall_clock_safety = !a.sim || !o.lockstep;
   Pipeline pipeline(a.source.get(), &follower, a.link.get(), &recorder, &DefaultClock(), po);
   return Finish(o, a, "replay", pipeline.Run());
+}
+
+RunResult RunFollow(const RunOptions& o) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("run follow: " + error);
+  if (!o.sim_scenario.empty() && o.sim_scenario != "person_follow") {
+    throw InputError("run follow: --sim: only person_follow has a person to follow");
+  }
+  if (o.init_from_truth && o.sim_scenario.empty()) throw InputError("run follow: --init-from-truth needs --sim");
+  // In the simulator the run is judged against the truth of every frame, on the capture
+  // thread; read only after the pipeline has ended.
+  sim::FollowJudge judge(o.follow_criterion);
+  const sim::Person* person = nullptr;  // set before the first frame is rendered
+  double baseline_m = 0.0;
+  auto truth_of = [&](const sim::SimSession& session) {
+    return sim::PersonTruthAt(*person, session.frame().t_s, session.camera(0), session.WorldFromCamera(0),
+                              session.camera(1), session.WorldFromCamera(1), baseline_m);
+  };
+  auto on_frame = [&](const sim::SimSession& session) { judge.Add(truth_of(session), session.dt_s()); };
+  Assembly a = Assemble(o, Mode::kFollow, o.max_frames, on_frame);
+  person = a.person.get();
+  baseline_m = a.stereo_baseline_m;
+  const io::RunInfo info = a.source->Info();
+  if (info.cameras.size() < 2) {
+    throw InputError(fmt::format("run follow: BSFS needs a stereo pair, the source gives {} camera(s) (--camera and "
+                                 "--camera2, or a logged run of two cameras)",
+                                 info.cameras.size()));
+  }
+  std::optional<cv::Rect2d> initial_box;
+  if (o.init_from_truth) {
+    initial_box = truth_of(a.sim->session()).left.box;
+  }
+  FollowCapability follower(o.bsfs, initial_box);
+  Recorder recorder(o.out, info, follower.DetailColumns(), MakeRecorderOptions(o));
+  PipelineOptions po = o.pipeline;
+  po.wall_clock_safety = !a.sim || !o.lockstep;
+  Pipeline pipeline(a.source.get(), &follower, a.link.get(), &recorder, &DefaultClock(), po);
+  RunStats stats = pipeline.Run();
+  std::optional<RunResult::FollowTruth> truth;
+  nlohmann::json extra;
+  if (a.sim != nullptr) {
+    RunResult::FollowTruth t;
+    t.succeeded = !judge.failed();
+    t.failure = judge.failure();
+    t.time_followed_s = judge.time_followed_s();
+    t.mean_distance_m = judge.mean_distance_m();
+    t.max_distance_m = judge.max_distance_m();
+    t.path_length_m = a.sim->session().path_length_m();
+    t.frames = judge.frames();
+    t.frames_in_view = judge.frames_in_view();
+    extra["person_truth"] = {{"succeeded", t.succeeded},
+                             {"failure", t.failure},
+                             {"time_followed_s", t.time_followed_s},
+                             {"frames", t.frames},
+                             {"frames_in_view", t.frames_in_view},
+                             {"mean_distance_m", t.mean_distance_m},
+                             {"max_distance_m", t.max_distance_m},
+                             {"path_length_m", t.path_length_m},
+                             {"person", o.person_follow.person},
+                             {"person_speed_mps", o.person_follow.speed_mps},
+                             {"follow_distance_m", o.follow_criterion.follow_distance_m},
+                             {"lost_timeout_s", o.follow_criterion.lost_timeout_s}};
+    truth = t;
+  }
+  RunResult result = Finish(o, a, "follow", std::move(stats), extra);
+  result.follow_truth = truth;
+  return result;
 }
 
 }  // namespace otsv::runner

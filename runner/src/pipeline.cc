@@ -362,8 +362,13 @@ void Pipeline::ControlLoop() {
       reason = fmt::format("command out of range (v {:.3g} m/s, omega {:.3g} rad/s)", latest->decision.v_mps,
                            latest->decision.omega_radps);
     }
-    // Resume only on a good decision made from a frame captured after the stop began.
-    if (reason.empty() && !s.stop_reason.empty() && latest->capture_ns <= s.stop_since_ns) reason = s.stop_reason;
+    // Resume only on a good decision made from a frame captured after the stop began. Waiting
+    // for the first frame is no fault: its decision drives at once (else the first frame's
+    // command would be lost whenever it was captured before the first control tick).
+    const bool starting = s.stop_reason == "no frame yet" || s.stop_reason == "no processed frame yet";
+    if (reason.empty() && !s.stop_reason.empty() && !starting && latest->capture_ns <= s.stop_since_ns) {
+      reason = s.stop_reason;
+    }
 
     if (reason != s.stop_reason) {
       if (!s.stats.stops.empty() && s.stats.stops.back().end_s < 0) s.stats.stops.back().end_s = t_run_s;

@@ -43,6 +43,7 @@ ReadStatus SimSource::Read(Frame* frame, std::string* /*error*/) {
     session_->Step(command.v_mps, command.omega_radps);
   }
   ++frames_;
+  if (options_.on_frame) options_.on_frame(*session_);
   const sim::SimFrame& f = session_->frame();
   const io::FrameRecord record = session_->Record();
   frame->t_s = f.t_s;

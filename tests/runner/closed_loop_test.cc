@@ -1,7 +1,8 @@
 // The runner in closed loop with the simulator (issue 7): `run replay --sim lab` drives the
 // simulated robot along the taught path through the same code as `eval pathfollow --sim
 // lab`, so on the same seed it must end where the eval's replay ends (and as close to the
-// goal); `run teach` builds the teach database that the eval builds from the same frames.
+// goal); `run teach` builds the teach database that the eval builds from the same frames;
+// `run follow --sim person_follow` follows the person as `eval person --sim` does.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/person.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/runner/modes.h"
@@ -106,6 +108,72 @@ TEST_F(ClosedLoopTest, TeachThroughTheRunnerBuildsTheEvalsTeachDatabase) {
   EXPECT_GT(std::hypot(run.frames.back().gt->x_m - run.frames.front().gt->x_m,
                        run.frames.back().gt->y_m - run.frames.front().gt->y_m),
             0.5);
+}
+
+TEST_F(ClosedLoopTest, FollowThroughTheRunnerMatchesEvalPersonOnTheSameTrial) {
+  // The eval's trial 0: person 0 (white shirt) at 0.5 m/s, scenario and session seed 1,
+  // BSFS started from the first frame's true box.
+  eval::PersonSimOptions eo;
+  eo.trials = 1;
+  eo.seed = 1;
+  eo.duration_s = 6.0;
+  eval::RunPersonSimEval(eo, dir_ / "eval");
+  const auto trial = TrialRow(dir_ / "eval" / "trials.csv");
+  ASSERT_EQ(trial.at("person"), "0");
+  ASSERT_EQ(trial.at("speed_mps"), "0.5");
+
+  RunOptions o;
+  o.sim_scenario = "person_follow";
+  o.seed = 1;
+  o.lockstep = true;
+  o.person_follow.person = 0;
+  o.person_follow.speed_mps = 0.5;
+  o.person_follow.duration_s = 6.0;
+  o.init_from_truth = true;
+  o.out = dir_ / "follow";
+  o.image_extension = ".jpg";
+  const RunResult r = RunFollow(o);
+  EXPECT_EQ(r.stats.end_reason, "source ended");
+  EXPECT_EQ(r.stats.link_counters.at("lockstep_timeouts"), 0);
+  EXPECT_EQ(r.stats.frames_dropped, 0);
+  EXPECT_EQ(r.stats.frames_captured, 181);  // frames 0 .. 6 s at 30 Hz
+  ASSERT_TRUE(r.follow_truth.has_value());
+  const RunResult::FollowTruth& t = *r.follow_truth;
+  // The same trial, step for step: the robot drove the same path and kept the same distance.
+  EXPECT_EQ(t.succeeded ? "1" : "0", trial.at("succeeded"));
+  EXPECT_NEAR(t.time_followed_s, std::stod(trial.at("time_followed_s")), 1e-6);
+  EXPECT_NEAR(t.path_length_m, std::stod(trial.at("path_length_m")), 1e-4);
+  EXPECT_NEAR(t.mean_distance_m, std::stod(trial.at("mean_distance_m")), 1e-4);
+  // And it followed: the robot drove after the walker, who stayed in view and close.
+  EXPECT_TRUE(t.succeeded) << t.failure;
+  EXPECT_GT(t.path_length_m, 0.5);  // 0.98 m in these 6 s
+  EXPECT_LT(t.max_distance_m, 4.0);
+  // The recorded run reads back with both cameras, and decisions.csv holds BSFS's columns.
+  const io::LoggedRun run = io::ReadLoggedRun(dir_ / "follow");
+  EXPECT_EQ(run.info.cameras.size(), 2u);
+  EXPECT_EQ(static_cast<int>(run.frames.size()), 181);
+  std::ifstream decisions(dir_ / "follow" / "decisions.csv");
+  std::string header;
+  std::getline(decisions, header);
+  EXPECT_NE(header.find("disparity_px"), std::string::npos) << header;
+}
+
+TEST_F(ClosedLoopTest, FollowNeedsAStereoPairAndAPersonToFollow) {
+  RunOptions o;
+  o.sim_scenario = "lab";
+  o.out = dir_ / "follow";
+  EXPECT_THROW(
+      {
+        try {
+          RunFollow(o);
+        } catch (const InputError& e) {
+          EXPECT_NE(std::string(e.what()).find("only person_follow has a person to follow"), std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "follow" / "run.json"));
 }
 
 }  // namespace

@@ -602,4 +602,27 @@ void AddVanTextures(World* world, std::uint32_t seed, const VanOptions& van) {
       TextureSpec{TextureKind::kAsphalt, 64, static_cast<std::uint32_t>(rng()), {26, 26, 28}};
 }
 
+bool FollowCriterion::Check(std::string* error) const {
+  if (follow_distance_m > 0 && lost_timeout_s >= 0 && std::isfinite(lost_timeout_s)) return true;
+  if (error != nullptr) *error = "the following distance must be > 0 and the lost timeout >= 0";
+  return false;
+}
+
+void FollowJudge::Add(const PersonTruth& truth, double dt_s) {
+  if (failed()) return;
+  ++frames_;
+  const bool in_view = truth.left.torso_in_image;
+  frames_in_view_ += in_view;
+  distance_sum_m_ += truth.left.distance_m;
+  max_distance_m_ = std::max(max_distance_m_, truth.left.distance_m);
+  out_of_view_s_ = in_view ? 0 : out_of_view_s_ + dt_s;
+  too_far_s_ = truth.left.distance_m <= criterion_.follow_distance_m ? 0 : too_far_s_ + dt_s;
+  if (out_of_view_s_ > criterion_.lost_timeout_s || too_far_s_ > criterion_.lost_timeout_s) {
+    failure_ = out_of_view_s_ > criterion_.lost_timeout_s ? "out of view" : "too far";
+    time_followed_s_ = std::max(0.0, truth.t_s - criterion_.lost_timeout_s);
+    return;
+  }
+  time_followed_s_ = truth.t_s;
+}
+
 }  // namespace otsv::sim

@@ -20,6 +20,7 @@
 
 #include "otsv/eval/output.h"
 #include "otsv/person/bsfs.h"
+#include "otsv/sim/person.h"
 
 namespace otsv::eval {
 
@@ -66,10 +67,10 @@ struct PersonSimOptions {
   // faced the robot to initialise, Sec. 4.5; persons 1 and 5 here rarely face it). Off:
   // BSFS must find the person itself (face or motion).
   bool init_from_truth = true;
-  // Success (ours; Sec. 4.5 gives none): the person's torso never leaves the left image,
-  // nor the person the following distance, for longer than lost_timeout_s at a time.
-  double follow_distance_m = 4.0;
-  double lost_timeout_s = 2.0;
+  // Success (ours; Sec. 4.5 gives none; otsv/sim/person.h, FollowJudge): the person's
+  // torso never leaves the left image, nor the person the following distance, for longer
+  // than lost_timeout_s at a time.
+  sim::FollowCriterion criterion;
   // Every this many frames a line of trial_NN.csv.
   int log_every = 10;
   int jobs = 1;  // trials in parallel; the results do not depend on it

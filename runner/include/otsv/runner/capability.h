@@ -4,12 +4,14 @@
 // one per run; `run follow` and `run doors` add theirs behind the same interface.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "otsv/io/teach_db.h"
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
+#include "otsv/person/bsfs.h"
 #include "otsv/runner/types.h"
 
 namespace otsv::runner {
@@ -56,6 +58,24 @@ class TeachCapability : public Capability {
   pathfollow::TeachBuilder builder_;
   std::string camera_;
   cv::Mat gray_;
+};
+
+// BSFS person following of Ch. 4 (otsv/person/bsfs.h) on a stereo pair: camera 0 the left
+// image, camera 1 the right one, exactly as `otsv eval person --sim` drives it. The command
+// is Eq. (4.5)'s; the robot is stopped while no person is tracked (detection, waiting, or
+// a lost track), as Sec. 4.4 asks. With an initial box (the simulator's truth, standing in
+// for the dissertation's person facing the robot at the start, Sec. 4.5), the first frame
+// starts tracking from it (BsfsTracker::Initialize).
+class FollowCapability : public Capability {
+ public:
+  FollowCapability(const person::BsfsOptions& options, std::optional<cv::Rect2d> initial_box = std::nullopt);
+  std::string Name() const override { return "follow"; }
+  std::vector<std::string> DetailColumns() const override;
+  Decision Process(const Frame& frame) override;
+
+ private:
+  person::BsfsTracker bsfs_;
+  std::optional<cv::Rect2d> initial_box_;
 };
 
 }  // namespace otsv::runner

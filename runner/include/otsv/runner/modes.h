@@ -1,6 +1,6 @@
 #pragma once
 
-// `otsv run teach` and `otsv run replay`: a source, a robot link, a capability and the
+// `otsv run teach`, `otsv run replay` and `otsv run follow`: a source, a robot link, a capability and the
 // recorder put together and run through the pipeline. The CLI fills RunOptions.
 
 #include <cstdint>
@@ -11,8 +11,10 @@
 
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
+#include "otsv/person/bsfs.h"
 #include "otsv/runner/pipeline.h"
 #include "otsv/runner/udp.h"
+#include "otsv/sim/person.h"
 
 namespace otsv::runner {
 
@@ -45,6 +47,13 @@ struct RunOptions {
   std::string image_extension = ".png";
   pathfollow::TeachOptions teach_options;
   pathfollow::ReplayOptions replay_options;
+  // follow: BSFS, and in the simulator the person_follow scenario's walker (who, how fast,
+  // for how long: the run's length), whether BSFS starts from the person's true box in the
+  // first frame (as `eval person --sim`), and the rule the run is judged by.
+  person::BsfsOptions bsfs;
+  sim::PersonFollowOptions person_follow;
+  bool init_from_truth = false;
+  sim::FollowCriterion follow_criterion;
 
   bool Check(std::string* error) const;
 };
@@ -54,11 +63,22 @@ struct RunResult {
   std::filesystem::path out;
   int teach_segments = 0;             // teach: segments in teach.db
   std::optional<Pose2> final_truth;   // simulator: the robot's true pose at the end
+  // follow in the simulator: the run judged against the ground truth (FollowJudge).
+  struct FollowTruth {
+    bool succeeded = false;
+    std::string failure;  // "out of view", "too far" or ""
+    double time_followed_s = 0, mean_distance_m = 0, max_distance_m = 0, path_length_m = 0;
+    int frames = 0, frames_in_view = 0;
+  };
+  std::optional<FollowTruth> follow_truth;
 };
 
 // Records a teach run into options.out and writes options.out/teach.db; stats.json beside.
 RunResult RunTeach(const RunOptions& options);
 // Replays options.teach; the replay is recorded into options.out with stats.json.
 RunResult RunReplay(const RunOptions& options);
+// Follows a person with BSFS on a stereo pair (two cameras, or the simulator's
+// person_follow scenario with its stereo rig); recorded into options.out with stats.json.
+RunResult RunFollow(const RunOptions& options);
 
 }  // namespace otsv::runner

@@ -9,6 +9,7 @@
 // loop, which steps with the decision of the frame just seen.
 
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -31,6 +32,9 @@ struct SimSourceOptions {
   bool teleop = false;
   // Stop after this many frames (0: no limit).
   int max_frames = 0;
+  // Called on the capture thread with the session after each frame is rendered, before the
+  // frame is handed over (e.g. to judge the run against the ground truth).
+  std::function<void(const sim::SimSession&)> on_frame;
 };
 
 class SimSource : public Source {

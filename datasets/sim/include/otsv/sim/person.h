@@ -177,6 +177,42 @@ PersonTruth PersonTruthAt(const Person& person, double t_s, const SimCamera& lef
                           const Eigen::Isometry3d& world_from_right, double baseline_m,
                           double right_lag_s = 0.0);
 
+// Whether a robot is following the person, from the ground truth of each frame (ours;
+// Sec. 4.5 gives no rule): it fails once the person's torso has been out of the left image,
+// or the person farther than follow_distance_m, for more than lost_timeout_s at a time.
+// `otsv eval person --sim` and `otsv run follow --sim` judge their trials by it.
+struct FollowCriterion {
+  double follow_distance_m = 4.0;
+  double lost_timeout_s = 2.0;
+
+  bool Check(std::string* error) const;
+};
+
+class FollowJudge {
+ public:
+  explicit FollowJudge(const FollowCriterion& criterion) : criterion_(criterion) {}
+  // The truth of the next frame, dt_s after the previous one. Frames after a failure are
+  // ignored.
+  void Add(const PersonTruth& truth, double dt_s);
+
+  bool failed() const { return !failure_.empty(); }
+  const std::string& failure() const { return failure_; }  // "out of view", "too far" or ""
+  // Until the failure (its start: the frame lost_timeout_s before it was declared), else
+  // to the last frame.
+  double time_followed_s() const { return time_followed_s_; }
+  int frames() const { return frames_; }
+  int frames_in_view() const { return frames_in_view_; }
+  double mean_distance_m() const { return frames_ > 0 ? distance_sum_m_ / frames_ : 0.0; }
+  double max_distance_m() const { return max_distance_m_; }
+
+ private:
+  FollowCriterion criterion_;
+  std::string failure_;
+  double time_followed_s_ = 0, out_of_view_s_ = 0, too_far_s_ = 0;
+  double distance_sum_m_ = 0, max_distance_m_ = 0;
+  int frames_ = 0, frames_in_view_ = 0;
+};
+
 // Adds the textures of one person to a world under names "<prefix>shirt", ... and returns
 // those names. The shirt is cloth for kTextured, near-flat plaster tinted white, yellow or
 // blue for the plain ones, and plaster tinted `background_bgr` for kBackground; trousers,

@@ -1,6 +1,6 @@
-// otsv run teach|replay|follow: the real-time runner (otsv/runner) on the simulator, a camera, a
+// otsv run teach|replay|follow|doors: the real-time runner (otsv/runner) on the simulator, a camera, a
 // video, an image folder or a logged run, commanding the simulated robot, a robot over UDP
-// or none. `run doors` comes with door tracking.
+// or none.
 
 #include <fmt/format.h>
 
@@ -15,7 +15,7 @@ namespace {
 
 struct RunFlags {
   runner::RunOptions options;
-  std::string out, teach, camera, camera2, image_format = "png", variant = "combination";
+  std::string out, teach, camera, camera2, image_format = "png", variant = "combination", door_method = "ddmcmc_90";
 };
 
 void AddCommonFlags(CLI::App* c, RunFlags* f) {
@@ -76,6 +76,8 @@ runner::RunOptions Resolve(RunFlags* f) {
   o.image_extension = "." + f->image_format;
   o.replay_options.variant =
       f->variant == "vision_only" ? pathfollow::Variant::kVisionOnly : pathfollow::Variant::kCombination;
+  o.door_detector.method = doors::ParseDetectorMethod(f->door_method == "ddmcmc_90" ? "ddmcmc" : f->door_method);
+  o.door_detector.mcmc.early_stop_fraction = f->door_method == "ddmcmc_90" ? 0.9 : 0.0;
   o.pipeline.stop_signal = runner::InstallStopSignals();
   o.pipeline.progress = &std::cerr;
   std::string error;
@@ -94,6 +96,9 @@ int Report(const char* mode, const runner::RunResult& r) {
                              r.final_truth->y_m, r.final_truth->theta_rad);
   }
   if (r.teach_segments > 0) std::cout << fmt::format("teach.db: {} segments\n", r.teach_segments);
+  if (std::string_view(mode) == "doors") {
+    std::cout << fmt::format("doors tracked: {} (doors.csv)\n", r.doors_seen);
+  }
   if (r.follow_truth) {
     const runner::RunResult::FollowTruth& t = *r.follow_truth;
     std::cout << fmt::format("person (truth): {} for {:.1f} s; in view {} of {} frames, distance mean {:.2f} m, max "
@@ -109,7 +114,6 @@ int Report(const char* mode, const runner::RunResult& r) {
 
 void AddRunCommands(CLI::App* app, CommandTable* table) {
   CLI::App* run = app->add_subcommand("run", "Run a pipeline live: simulator, camera, video, image folder or logged run");
-  run->footer("`run doors` comes with door tracking (Sec. 5.8).");
   run->require_subcommand(0, 1);
 
   auto teach = std::make_shared<RunFlags>();
@@ -152,6 +156,24 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   f->add_option("--cascade", fo.bsfs.face.cascade_path, "Haar face cascade (Debian opencv-data)")->capture_default_str();
   table->Add(f, [follow] { return Report("follow", runner::RunFollow(Resolve(follow.get()))); });
+
+  auto doors = std::make_shared<RunFlags>();
+  CLI::App* d = run->add_subcommand(
+      "doors", "Detect and track doors (Ch. 5, Sec. 5.8) on every camera; doors.csv lists each door tracked (in the "
+               "simulator with its position on the floor from the camera's exact floor calibration)");
+  AddCommonFlags(d, doors.get());
+  d->add_option("--method", doors->door_method, "adaboost, mcmc, ddmcmc or ddmcmc_90 (the 90% early stop)")
+      ->check(CLI::IsMember({"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}))
+      ->capture_default_str();
+  d->add_option("--weights", doors->options.door_weights, "Door weights JSON (otsv train doors); default: the shipped");
+  d->add_option("--confirm-frames", doors->options.door_tracker.confirm_frames,
+                "T: detections in a row before a door is tracked")
+      ->capture_default_str();
+  d->add_option("--max-missed", doors->options.door_tracker.max_missed_frames,
+                "T: frames without a detection that end a door's tracking")
+      ->capture_default_str();
+  d->add_option("--start-offset-along", doors->options.start_along_m, "Simulator: start this far ahead, m");
+  table->Add(d, [doors] { return Report("doors", runner::RunDoors(Resolve(doors.get()))); });
 }
 
 }  // namespace otsv::cli

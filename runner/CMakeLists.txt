@@ -12,6 +12,6 @@ otsv_add_library(runner
     src/sim_link.cc
     src/source.cc
     src/udp.cc
-  DEPS otsv::base otsv::io otsv::pathfollow otsv::person otsv::sim opencv_core nlohmann_json::nlohmann_json
+  DEPS otsv::base otsv::io otsv::doors otsv::pathfollow otsv::person otsv::sim opencv_core nlohmann_json::nlohmann_json
        Threads::Threads
   PRIVATE_DEPS otsv::datasets otsv::image opencv_imgproc opencv_videoio fmt::fmt)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -101,6 +102,73 @@ Decision FollowCapability::Process(const Frame& frame) {
   out.why = t.found ? "Eq. (4.5): speed K1 / d, turn K2 p d" : "person not tracked (" + out.state + ")";
   out.details = {out.state,       std::to_string(t.features_kept), F(t.disparity_px), F(t.box.x), F(t.box.y),
                  F(t.box.width), F(t.box.height),                 t.face_seen ? "1" : "0"};
+  return out;
+}
+
+DoorsCapability::DoorsCapability(DoorsCapabilityOptions options, std::size_t cameras) : options_(std::move(options)) {
+  if (cameras == 0) throw InputError("door detection needs at least one camera");
+  options_.calibrations.resize(cameras);
+  trackers_.assign(cameras, doors::DoorTracker(options_.tracker));
+}
+
+std::vector<std::string> DoorsCapability::DetailColumns() const {
+  return {"doors_detected", "doors_tracked", "doors"};
+}
+
+Decision DoorsCapability::Process(const Frame& frame) {
+  if (frame.images.size() != trackers_.size()) {
+    throw InputError(fmt::format("door detection: the frame has {} image(s), the source {} camera(s)",
+                                 frame.images.size(), trackers_.size()));
+  }
+  int detected = 0, tracked = 0;
+  std::string listed;
+  for (std::size_t c = 0; c < trackers_.size(); ++c) {
+    const std::optional<doors::FloorCalibration>& calibration = options_.calibrations[c];
+    const doors::DoorScene scene = doors::BuildDoorScene(frame.images[c], calibration);
+    doors::DetectorOptions d = options_.detector;
+    d.seed = options_.detector.seed * 1000003u + static_cast<std::uint32_t>(frame.seq * 2 + static_cast<std::int64_t>(c));
+    const std::vector<doors::DoorHypothesis> found =
+        doors::DetectDoors(scene, calibration ? options_.weights_calibrated : options_.weights_uncalibrated, d);
+    detected += static_cast<int>(found.size());
+    for (const doors::TrackedDoor& t : trackers_[c].Update(scene, found)) {
+      if (!t.tracked) continue;
+      ++tracked;
+      auto it = std::find_if(seen_.begin(), seen_.end(),
+                             [&](const SeenDoor& s) { return s.camera == static_cast<int>(c) && s.id == t.id; });
+      if (it == seen_.end()) {
+        seen_.push_back({static_cast<int>(c), t.id, frame.seq, frame.seq, frame.t_s, frame.t_s});
+        it = seen_.end() - 1;
+      }
+      it->last_seq = frame.seq;
+      it->last_t_s = frame.t_s;
+      it->detections = t.detections;
+      listed += fmt::format("{}{}:{}:{:.1f}:{:.1f}:{:.3f}:{}", listed.empty() ? "" : ";", c, t.id, t.door.x_l, t.door.x_r,
+                            t.door.score, doors::ToString(t.last_update));
+      // Where it was last measured (by a detection), not merely predicted.
+      if (t.last_update != doors::DoorUpdate::kDetection) continue;
+      it->best_score = std::max(it->best_score, t.door.score);
+      it->last = t.door;
+      it->odometry = frame.odometry;
+      it->gt = frame.gt;
+      if (calibration) {
+        const Eigen::Vector3d p =
+            scene.floor_from_image * Eigen::Vector3d(0.5 * (t.door.x_l + t.door.x_r), 0.5 * (t.door.y_lb + t.door.y_rb), 1.0);
+        if (std::abs(p.z()) > 1e-12) it->floor_m = Eigen::Vector2d(p.x() / p.z(), p.y() / p.z());
+      }
+    }
+  }
+  Decision out;
+  if (frame.operator_command) {
+    out.v_mps = frame.operator_command->v_mps;
+    out.omega_radps = frame.operator_command->omega_radps;
+    out.why = "operator";
+  } else {
+    out.has_command = false;
+    out.why = "door detection does not drive";
+  }
+  out.state = "detecting";
+  out.saw = fmt::format("{} doors detected, {} tracked", detected, tracked);
+  out.details = {std::to_string(detected), std::to_string(tracked), listed};
   return out;
 }
 

@@ -4,20 +4,22 @@
 
 #include <cmath>
 #include <functional>
-#include <mutex>
 #include <numbers>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/doors/default_weights.h"
+#include "otsv/doors/weights.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/runner/sim_link.h"
+#include "otsv/sim/door.h"
 #include "otsv/sim/person.h"
 
 namespace otsv::runner {
 namespace fs = std::filesystem;
 namespace {
 
-enum class Mode { kTeach, kReplay, kFollow };
+enum class Mode { kTeach, kReplay, kFollow, kDoors };
 
 struct Assembly {
   std::unique_ptr<Source> source;
@@ -41,7 +43,8 @@ Pose2 OffsetStart(const Pose2& start, const RunOptions& o) {
 Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
                   std::function<void(const sim::SimSession&)> on_frame = nullptr) {
   const Clock* clock = &DefaultClock();
-  const bool teach = mode == Mode::kTeach;
+  // Teaching and door detection are driven by the operator (the scenario's teleop script).
+  const bool teach = mode == Mode::kTeach || mode == Mode::kDoors;
   Assembly a;
   if (!o.sim_scenario.empty()) {
     sim::Scenario scenario;
@@ -65,7 +68,7 @@ Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
     so.replay = mode == Mode::kReplay;
     so.stereo = mode == Mode::kFollow;
     a.stereo_baseline_m = so.stereo_baseline_m;
-    if (mode == Mode::kReplay) so.start = OffsetStart(scenario.start, o);
+    if (mode == Mode::kReplay || mode == Mode::kDoors) so.start = OffsetStart(scenario.start, o);
     SimSourceOptions sso;
     sso.lockstep = o.lockstep;
     sso.teleop = teach;
@@ -285,6 +288,56 @@ RunResult RunFollow(const RunOptions& o) {
   }
   RunResult result = Finish(o, a, "follow", std::move(stats), extra);
   result.follow_truth = truth;
+  return result;
+}
+
+RunResult RunDoors(const RunOptions& o) {
+  std::string error;
+  if (!o.Check(&error) || !o.door_tracker.Check(&error)) {
+    throw InputError("run doors: " + error);
+  }
+  DoorsCapabilityOptions dco;
+  dco.detector = o.door_detector;
+  dco.tracker = o.door_tracker;
+  if (o.door_weights.empty()) {
+    dco.weights_calibrated = doors::DefaultDoorWeights(true);
+    dco.weights_uncalibrated = doors::DefaultDoorWeights(false);
+  } else {
+    // One file: for the calibration it was trained for; the other kind of camera gets the
+    // shipped weights.
+    const doors::DoorWeights w = doors::ReadDoorWeights(o.door_weights);
+    dco.weights_calibrated = w.calibrated ? w : doors::DefaultDoorWeights(true);
+    dco.weights_uncalibrated = w.calibrated ? doors::DefaultDoorWeights(false) : w;
+  }
+  Assembly a = Assemble(o, Mode::kDoors, o.max_frames);
+  const io::RunInfo info = a.source->Info();
+  if (a.sim != nullptr) {
+    for (const io::CameraInfo& c : info.cameras) {
+      dco.calibrations.push_back(doors::FloorCalibration{sim::ImageFromRobotFloor(c), c.mount.z_m});
+    }
+  }
+  DoorsCapability detector(std::move(dco), info.cameras.size());
+  Recorder recorder(o.out, info, detector.DetailColumns(), MakeRecorderOptions(o));
+  PipelineOptions po = o.pipeline;
+  po.wall_clock_safety = !a.sim || !o.lockstep;
+  Pipeline pipeline(a.source.get(), &detector, a.link.get(), &recorder, &DefaultClock(), po);
+  RunStats stats = pipeline.Run();
+  // doors.csv: one row per door tracked.
+  std::string csv = "camera,id,first_t_s,last_t_s,frames_tracked,detections,best_score,x_l,x_r,y_lt,y_lb,y_rt,y_rb,"
+                    "floor_x_m,floor_y_m,odom_x_m,odom_y_m,odom_theta_rad,gt_x_m,gt_y_m,gt_yaw_rad\n";
+  for (const SeenDoor& d : detector.doors()) {
+    const std::string floor = d.floor_m ? fmt::format("{:.3f},{:.3f}", d.floor_m->x(), d.floor_m->y()) : ",";
+    const std::string odom =
+        d.odometry ? fmt::format("{:.3f},{:.3f},{:.4f}", d.odometry->x_m, d.odometry->y_m, d.odometry->theta_rad) : ",,";
+    const std::string gt = d.gt ? fmt::format("{:.3f},{:.3f},{:.4f}", d.gt->x_m, d.gt->y_m, d.gt->yaw_rad) : ",,";
+    csv += fmt::format("{},{},{:.3f},{:.3f},{},{},{:.3f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{},{},{}\n",
+                       info.cameras.at(static_cast<std::size_t>(d.camera)).name, d.id, d.first_t_s, d.last_t_s,
+                       d.last_seq - d.first_seq + 1, d.detections, d.best_score, d.last.x_l, d.last.x_r, d.last.y_lt,
+                       d.last.y_lb, d.last.y_rt, d.last.y_rb, floor, odom, gt);
+  }
+  WriteFileAtomic(o.out / "doors.csv", csv);
+  RunResult result = Finish(o, a, "doors", std::move(stats), {{"doors_seen", detector.doors().size()}});
+  result.doors_seen = static_cast<int>(detector.doors().size());
   return result;
 }
 

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
+#include <set>
 #include <sstream>
 
 #include "otsv/eval/pathfollow.h"
@@ -15,6 +17,7 @@
 #include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/runner/modes.h"
+#include "otsv/sim/door.h"
 #include "test_util.h"
 
 namespace otsv::runner {
@@ -174,6 +177,65 @@ TEST_F(ClosedLoopTest, FollowNeedsAStereoPairAndAPersonToFollow) {
       },
       InputError);
   EXPECT_FALSE(fs::exists(dir_ / "follow" / "run.json"));
+}
+
+// The doors tracked while the corridor's teleop script drives past them: each one's
+// position on the floor (from the simulator camera's floor calibration and the robot's true
+// pose at its last detection) is compared with the scenario's true doors.
+TEST_F(ClosedLoopTest, DoorsThroughTheRunnerAreTheCorridorsDoors) {
+  RunOptions o;
+  o.sim_scenario = "corridor_doors";
+  o.seed = 1;
+  o.lockstep = true;
+  o.max_frames = 50;  // 5 s at 10 Hz: 1 m of the corridor, past its first door on either side
+  o.start_along_m = 1.6;
+  o.out = dir_ / "doors";
+  o.image_extension = ".jpg";
+  const RunResult r = RunDoors(o);
+  EXPECT_EQ(r.stats.frames_captured, 50);
+  EXPECT_EQ(r.stats.link_counters.at("lockstep_timeouts"), 0);
+  ASSERT_GT(r.doors_seen, 0);
+  const std::vector<sim::BuiltDoor> truth = sim::CorridorDoors(1);
+  std::ifstream csv(dir_ / "doors" / "doors.csv");
+  std::string line;
+  std::getline(csv, line);
+  const std::string header = line;
+  int rows = 0, on_a_door = 0;
+  std::set<std::size_t> doors_found;
+  while (std::getline(csv, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string v;
+    while (std::getline(ss, v, ',')) f.push_back(v);
+    ASSERT_EQ(f.size(), 21u) << line;
+    // floor_x_m, floor_y_m (robot frame) at columns 13, 14; gt_x_m, gt_y_m, gt_yaw_rad at 18-20.
+    const double fx = std::stod(f[13]), fy = std::stod(f[14]);
+    const double gx = std::stod(f[18]), gy = std::stod(f[19]), yaw = std::stod(f[20]);
+    const Eigen::Vector2d world(gx + std::cos(yaw) * fx - std::sin(yaw) * fy, gy + std::sin(yaw) * fx + std::cos(yaw) * fy);
+    double best = 1e9;
+    std::size_t best_k = 0;
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      const Eigen::Vector3d mid = 0.5 * (truth[k].corners_m[1] + truth[k].corners_m[3]);
+      const double d = (mid.head<2>() - world).norm();
+      if (d < best) {
+        best = d;
+        best_k = k;
+      }
+    }
+    std::cout << line << " -> door " << best_k << " at " << best << " m\n";
+    if (best < 0.6) {  // within about half a door's width of the middle of its bottom edge
+      ++on_a_door;
+      doors_found.insert(best_k);
+    }
+  }
+  EXPECT_EQ(rows, r.doors_seen);
+  // Measured (README): 3 of the 4 tracks lie on the left wall's first door (one door
+  // tracked three times over: its track broke twice), one is a false door on the right
+  // wall, whose first door was not found. The bounds below leave room for a little noise,
+  // no more.
+  EXPECT_GE(static_cast<double>(on_a_door), 0.5 * rows);
+  EXPECT_GE(doors_found.size(), 1u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "otsv/base/error.h"
+#include "otsv/sim/robot.h"
 
 namespace otsv::sim {
 namespace {
@@ -383,6 +384,20 @@ std::optional<DoorImageLabel> LabelDoor(const BuiltDoor& door, const Eigen::Isom
   l.state = door.state;
   l.open_angle_deg = door.open_angle_deg;
   return l;
+}
+
+Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& c) {
+  if (c.model != io::CameraModel::kPinhole || !c.distortion.empty()) {
+    throw InputError(fmt::format("camera '{}': a floor homography needs an undistorted pinhole camera", c.name));
+  }
+  PinholeCamera pinhole;
+  pinhole.width_px = c.width_px;
+  pinhole.height_px = c.height_px;
+  pinhole.fx_px = c.fx_px;
+  pinhole.fy_px = c.fy_px;
+  pinhole.cx_px = c.cx_px;
+  pinhole.cy_px = c.cy_px;
+  return ImageFromFloorHomography(WorldFromCamera(Pose2{}, c.mount), Eigen::Isometry3d::Identity(), pinhole);
 }
 
 Eigen::Matrix3d ImageFromFloorHomography(const Eigen::Isometry3d& world_from_camera,

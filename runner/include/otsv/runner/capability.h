@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "otsv/doors/cues.h"
+#include "otsv/doors/detector.h"
+#include "otsv/doors/tracker.h"
+#include "otsv/doors/weights.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
@@ -76,6 +80,52 @@ class FollowCapability : public Capability {
  private:
   person::BsfsTracker bsfs_;
   std::optional<cv::Rect2d> initial_box_;
+};
+
+// Door detection and tracking of Ch. 5 on every camera of the frame: per camera the scene
+// (App. B lines and the cue maps, with the camera's floor calibration when it has one), the
+// detector (DDMCMC by default, Sec. 5.5) and a door tracker (Sec. 5.8). It does not drive:
+// an operator's command (in the simulator, the scenario's teleop script) passes through,
+// and otherwise nothing is commanded. Each door that becomes tracked is remembered with
+// where and when it was seen (doors()).
+struct DoorsCapabilityOptions {
+  doors::DetectorOptions detector;
+  doors::DoorTrackerOptions tracker;
+  // One per camera of the source; nullopt: uncalibrated (the relative-width cues).
+  std::vector<std::optional<doors::FloorCalibration>> calibrations;
+  // The weights for calibrated and for uncalibrated cameras.
+  doors::DoorWeights weights_calibrated, weights_uncalibrated;
+};
+
+struct SeenDoor {
+  int camera = 0;
+  int id = 0;  // the tracker's, per camera
+  std::int64_t first_seq = 0, last_seq = 0;  // frames it was tracked in (first, last)
+  double first_t_s = 0, last_t_s = 0;
+  int detections = 0;
+  double best_score = 0;
+  doors::DoorHypothesis last;  // its last detection (image)
+  // With a floor calibration: the middle of the door's bottom edge on the floor, in the
+  // calibration's floor frame (for the simulator's: the robot's, x forward, y left), m.
+  std::optional<Eigen::Vector2d> floor_m;
+  std::optional<Pose2> odometry;  // the robot's pose at its last detection, if known
+  std::optional<io::GroundTruthPose> gt;  // and its true pose (simulator)
+};
+
+class DoorsCapability : public Capability {
+ public:
+  DoorsCapability(DoorsCapabilityOptions options, std::size_t cameras);
+  std::string Name() const override { return "doors"; }
+  std::vector<std::string> DetailColumns() const override;
+  Decision Process(const Frame& frame) override;
+  // Every door tracked so far, in order of its first tracked frame. Not thread safe: read
+  // after the run.
+  const std::vector<SeenDoor>& doors() const { return seen_; }
+
+ private:
+  DoorsCapabilityOptions options_;
+  std::vector<doors::DoorTracker> trackers_;
+  std::vector<SeenDoor> seen_;
 };
 
 }  // namespace otsv::runner

@@ -1,6 +1,6 @@
 #pragma once
 
-// `otsv run teach`, `otsv run replay` and `otsv run follow`: a source, a robot link, a capability and the
+// `otsv run teach`, `replay`, `follow` and `doors`: a source, a robot link, a capability and the
 // recorder put together and run through the pipeline. The CLI fills RunOptions.
 
 #include <cstdint>
@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "otsv/doors/detector.h"
+#include "otsv/doors/tracker.h"
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
 #include "otsv/person/bsfs.h"
@@ -28,7 +30,7 @@ struct RunOptions {
   std::string sim_camera = "pinhole";
   int max_frames = 0;            // simulator: stop after this many frames (0: teach: the
                                  // script's end; replay: eval pathfollow's limit)
-  double start_lateral_m = 0.0, start_along_m = 0.0, start_heading_deg = 0.0;  // replay start
+  double start_lateral_m = 0.0, start_along_m = 0.0, start_heading_deg = 0.0;  // replay, doors start
   std::vector<std::string> cameras;  // V4L2 devices; two make a stereo pair
   std::string video;
   std::string images;
@@ -54,6 +56,12 @@ struct RunOptions {
   sim::PersonFollowOptions person_follow;
   bool init_from_truth = false;
   sim::FollowCriterion follow_criterion;
+  // doors: the detector, the tracker, and weights (empty: the shipped ones). Simulator
+  // cameras get the exact floor calibration of their mount (sim::ImageFromRobotFloor),
+  // others none (the uncalibrated cues).
+  doors::DetectorOptions door_detector;
+  doors::DoorTrackerOptions door_tracker;
+  std::filesystem::path door_weights;
 
   bool Check(std::string* error) const;
 };
@@ -71,6 +79,7 @@ struct RunResult {
     int frames = 0, frames_in_view = 0;
   };
   std::optional<FollowTruth> follow_truth;
+  int doors_seen = 0;  // doors: doors tracked (doors.csv)
 };
 
 // Records a teach run into options.out and writes options.out/teach.db; stats.json beside.
@@ -80,5 +89,9 @@ RunResult RunReplay(const RunOptions& options);
 // Follows a person with BSFS on a stereo pair (two cameras, or the simulator's
 // person_follow scenario with its stereo rig); recorded into options.out with stats.json.
 RunResult RunFollow(const RunOptions& options);
+// Detects and tracks doors on every camera of the source (in the simulator, the scenario's
+// teleop script drives); writes options.out/doors.csv (one row per door tracked) beside the
+// recorded run and stats.json.
+RunResult RunDoors(const RunOptions& options);
 
 }  // namespace otsv::runner

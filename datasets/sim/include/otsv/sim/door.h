@@ -30,6 +30,7 @@
 #include <string_view>
 #include <vector>
 
+#include "otsv/io/logged_run.h"
 #include "otsv/sim/pinhole_camera.h"
 #include "otsv/sim/world.h"
 
@@ -170,6 +171,12 @@ std::optional<DoorImageLabel> LabelDoor(const BuiltDoor& door,
 Eigen::Matrix3d ImageFromFloorHomography(const Eigen::Isometry3d& world_from_camera,
                                          const Eigen::Isometry3d& world_from_floor,
                                          const PinholeCamera& camera);
+
+// The same for a camera of a robot on the flat floor (a logged run's camera: pinhole
+// intrinsics and mount), with the floor in the robot's frame (x forward, y left, metres):
+// the floor calibration of Sec. 5.2 that the simulator knows exactly. Throws InputError for
+// a camera that is not a pinhole one.
+Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& camera);
 
 // The doors of the `corridor_doors` scenario for a seed, as the scenario builds them
 // (for labelling its frames with LabelDoor).

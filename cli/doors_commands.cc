@@ -2,6 +2,7 @@
 //   otsv eval doors [--db DIR] [--door-classes 0] [--method adaboost|mcmc|ddmcmc|ddmcmc_90|all]
 //                   [--weights W.json] [--split test] [--ablation] [--convergence]
 //                   [--calibration calibrated|uncalibrated|both] --out OUT
+//   otsv eval doors --sim corridor_doors [--trials 5] [--seed S] [--max-distance M] --out OUT
 //   otsv train doors [--db DIR] --out W.json [--split train] [--calibration ...]
 
 #include <iostream>
@@ -11,6 +12,7 @@
 
 #include "commands.h"
 #include "otsv/eval/doors.h"
+#include "otsv/eval/doors_corridor.h"
 
 namespace otsv::cli {
 namespace {
@@ -42,11 +44,29 @@ std::vector<int> ParseClasses(const std::string& text) {
 
 struct EvalDoorsArgs {
   eval::DoorEvalOptions options;
-  std::string db, weights, out_dir, methods = "all", classes = "0";
+  eval::DoorCorridorOptions corridor;
+  std::string db, weights, out_dir, methods = "all", classes = "0", sim;
   bool quiet = false;
 };
 
+// --sim corridor_doors: the corridor drive (Fig. 5.25).
+int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
+  if (!a.db.empty()) throw UsageError("eval doors: give --db or --sim, not both");
+  eval::DoorCorridorOptions o = a.corridor;
+  o.scenario = a.sim;
+  o.weights = a.weights;
+  o.method = a.methods == "all" ? "ddmcmc_90" : a.methods;
+  o.detector = a.options.detector;
+  o.progress = a.quiet ? nullptr : &std::cerr;
+  std::string error;
+  if (!o.Check(&error)) throw UsageError(error);
+  const eval::DoorCorridorResult r = eval::RunDoorCorridorEval(o, a.out_dir);
+  std::cout << r.BriefReport() << "\nwrote " << a.out_dir << "/summary.json\n";
+  return 0;
+}
+
 int RunEvalDoors(const EvalDoorsArgs& a) {
+  if (!a.sim.empty()) return RunEvalDoorsCorridor(a);
   eval::DoorEvalOptions o = a.options;
   o.db = a.db;
   o.weights = a.weights;
@@ -127,6 +147,16 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   ed->add_flag("--skip-bad", eo.dataset.skip_bad, "Skip bad items with a warning instead of failing");
   ed->add_flag("--quiet", ea->quiet, "No progress lines on stderr");
+  ed->add_option("--sim", ea->sim,
+                 "Drive this scenario (corridor_doors) and track doors on its cameras (Fig. 5.25); --method: one "
+                 "method, default ddmcmc_90");
+  ed->add_option("--trials", ea->corridor.trials, "--sim: drives (trial t: seed + t)")->capture_default_str();
+  ed->add_option("--corridor-seed", ea->corridor.seed, "--sim: seed of trial 0")->capture_default_str();
+  ed->add_option("--max-distance", ea->corridor.max_distance_m, "--sim: stop each drive after this many metres (0: all)")
+      ->capture_default_str();
+  ed->add_option("--start-offset-along", ea->corridor.start_along_m, "--sim: start this far ahead, m")
+      ->capture_default_str();
+  ed->add_option("--jobs", ea->corridor.jobs, "--sim: trials in parallel")->capture_default_str();
   table->Add(ed, [ea] { return RunEvalDoors(*ea); });
 
   CLI::App* train = app->add_subcommand("train", "Training of weights");

@@ -76,8 +76,7 @@ runner::RunOptions Resolve(RunFlags* f) {
   o.image_extension = "." + f->image_format;
   o.replay_options.variant =
       f->variant == "vision_only" ? pathfollow::Variant::kVisionOnly : pathfollow::Variant::kCombination;
-  o.door_detector.method = doors::ParseDetectorMethod(f->door_method == "ddmcmc_90" ? "ddmcmc" : f->door_method);
-  o.door_detector.mcmc.early_stop_fraction = f->door_method == "ddmcmc_90" ? 0.9 : 0.0;
+  o.door_detector = doors::DetectorOptionsFor(f->door_method, o.door_detector);
   o.pipeline.stop_signal = runner::InstallStopSignals();
   o.pipeline.progress = &std::cerr;
   std::string error;

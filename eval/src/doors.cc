@@ -182,17 +182,6 @@ doors::DoorWeights LoadWeights(const fs::path& path, bool calibrated) {
   return doors::ReadDoorWeights(path);
 }
 
-doors::DetectorOptions MethodOptions(const std::string& method, const doors::DetectorOptions& base) {
-  doors::DetectorOptions o = base;
-  if (method == "ddmcmc_90") {
-    o.method = doors::DetectorMethod::kDdmcmc;
-    o.mcmc.early_stop_fraction = 0.9;
-  } else {
-    o.method = doors::ParseDetectorMethod(method);
-    o.mcmc.early_stop_fraction = 0.0;
-  }
-  return o;
-}
 
 std::string Fmt(double v) { return FormatNumber(v, 6); }
 
@@ -278,7 +267,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     const std::string& method = method_names[mi];
     const bool uncal = method == "ddmcmc_uncalibrated";
     const doors::DoorWeights& w = uncal ? uncal_weights : weights;
-    const doors::DetectorOptions dopt = MethodOptions(uncal ? "ddmcmc" : method, o.detector);
+    const doors::DetectorOptions dopt = doors::DetectorOptionsFor(uncal ? "ddmcmc" : method, o.detector);
     std::vector<std::string> det_header = {"image", "x_l", "x_r", "y_lt", "y_lb", "y_rt", "y_rb", "box_x0", "box_y0",
                                            "box_x1", "box_y1", "score", "match_iou50", "match_iou30"};
     for (std::size_t i = 0; i < doors::kNumCues; ++i) det_header.push_back(std::string(doors::CueName(i)));

@@ -6,23 +6,21 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <numbers>
 #include <optional>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/eval/csv_reader.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/sim/scenario.h"
@@ -514,26 +512,15 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
     }
   }
   std::vector<TrialOutcome> outcomes(tasks.size());
-  std::vector<std::string> errors(tasks.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex progress_mutex;
   Progress progress("eval pathfollow " + o.scenario + " trials", tasks.size(), o.progress);
-  auto worker = [&] {
-    for (std::size_t i = next++; i < tasks.size(); i = next++) {
-      const fs::path dir = out_dir / "replays" / std::string(pathfollow::ToString(tasks[i].variant)) /
-                           fmt::format("trial_{:02d}", tasks[i].trial);
-      try {
+  const std::vector<std::string> errors = RunTasks(
+      tasks.size(), o.jobs,
+      [&](std::size_t i) {
+        const fs::path dir = out_dir / "replays" / std::string(pathfollow::ToString(tasks[i].variant)) /
+                             fmt::format("trial_{:02d}", tasks[i].trial);
         outcomes[i] = RunTrial(o, db, teach_frames, tasks[i], dir);
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      progress.Tick();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(o.jobs, static_cast<int>(tasks.size())); ++j) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
+      },
+      &progress);
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     if (!errors[i].empty()) throw InputError(fmt::format("eval pathfollow: trial {} ({}): {}", tasks[i].trial,
                                                          pathfollow::ToString(tasks[i].variant), errors[i]));

@@ -6,15 +6,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <mutex>
-#include <thread>
 
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/eval/person.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/eval/tracking_metrics.h"
 #include "otsv/sim/person.h"
 #include "otsv/sim/session.h"
@@ -138,24 +136,13 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
   EnsureOutputDir(out_dir);
   const auto wall0 = Clock::now();
   std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(o.trials));
-  std::vector<std::string> errors(outcomes.size());
-  std::atomic<int> next{0};
-  std::mutex progress_mutex;
   Progress progress("eval person --sim trials", outcomes.size(), o.progress);
-  auto worker = [&] {
-    for (int i = next++; i < o.trials; i = next++) {
-      try {
-        outcomes[static_cast<std::size_t>(i)] = RunTrial(o, i, out_dir / fmt::format("trial_{:02d}.csv", i));
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(i)] = e.what();
-      }
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      progress.Tick();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min(o.jobs, o.trials); ++j) pool.emplace_back(worker);
-  for (std::thread& th : pool) th.join();
+  const std::vector<std::string> errors = RunTasks(
+      outcomes.size(), o.jobs,
+      [&](std::size_t i) {
+        outcomes[i] = RunTrial(o, static_cast<int>(i), out_dir / fmt::format("trial_{:02d}.csv", i));
+      },
+      &progress);
   for (std::size_t i = 0; i < errors.size(); ++i) {
     if (!errors[i].empty()) throw InputError(fmt::format("eval person: trial {}: {}", i, errors[i]));
   }

@@ -1,4 +1,5 @@
 #include "otsv/eval/doors.h"
+#include "otsv/eval/doors_corridor.h"
 
 #include <gtest/gtest.h>
 
@@ -112,6 +113,31 @@ TEST_F(EvalDoorsTest, TrainsWeightsOnATinyDatabaseAndRefusesBadInput) {
   fs::create_directories(dir_ / "empty" / "images");
   otsv::testing::WriteText(dir_ / "empty" / "db.json", R"({"format": "otsv-door-db", "width_px": 320, "height_px": 240})");
   EXPECT_NE(InputErrorOf([&] { ReadDoorDataset(dir_ / "empty"); }).find("empty"), std::string::npos);
+}
+
+// The corridor drive (Fig. 5.25), 0.6 m of it past the first door on each side: both are
+// fully in view of their camera (the scenario's geometry), and the counts add up.
+TEST_F(EvalDoorsTest, CorridorDriveCountsTheDoorsPassedAndFound) {
+  DoorCorridorOptions o;
+  o.trials = 1;
+  o.start_along_m = 2.1;
+  o.max_distance_m = 0.6;
+  const DoorCorridorResult r = RunDoorCorridorEval(o, dir_ / "corridor");
+  for (const char* f : {"trials.csv", "tracks.csv", "summary.json"}) EXPECT_TRUE(fs::exists(dir_ / "corridor" / f)) << f;
+  const Summary s = ReadSummary(dir_ / "corridor" / "summary.json");
+  EXPECT_EQ(s.metrics.at("doors_passed").get<int>(), 2);
+  // Measured: the right wall's door found, the left one not; no false track (README).
+  EXPECT_GE(s.metrics.at("doors_found").get<int>(), 1);
+  EXPECT_LE(s.metrics.at("false_tracks").get<int>(), 1);
+  EXPECT_NEAR(s.metrics.at("distance_m").get<double>(), 0.6, 0.02);
+  EXPECT_DOUBLE_EQ(s.metrics.at("detection_rate_corridor").get<double>(),
+                   s.metrics.at("doors_found").get<double>() / 2.0);
+  EXPECT_GT(s.timing.at("fps_detect_track_320x240").get<double>(), 0.0);
+
+  DoorCorridorOptions bad;
+  bad.scenario = "lab";
+  EXPECT_EQ(InputErrorOf([&] { RunDoorCorridorEval(bad, dir_ / "bad"); }),
+            "eval doors --sim: --sim: only corridor_doors has the doors' truth");
 }
 
 }  // namespace

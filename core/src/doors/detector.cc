@@ -127,7 +127,14 @@ DetectorMethod ParseDetectorMethod(const std::string& name) {
   if (name == "adaboost") return DetectorMethod::kAdaboost;
   if (name == "mcmc") return DetectorMethod::kMcmc;
   if (name == "ddmcmc") return DetectorMethod::kDdmcmc;
-  throw std::invalid_argument("unknown door detector '" + name + "' (adaboost, mcmc, ddmcmc)");
+  throw std::invalid_argument("unknown door detector '" + name + "' (adaboost, mcmc, ddmcmc, ddmcmc_90)");
+}
+
+DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base) {
+  const bool early = method == "ddmcmc_90";
+  base.method = ParseDetectorMethod(early ? "ddmcmc" : method);
+  base.mcmc.early_stop_fraction = early ? 0.9 : 0.0;
+  return base;
 }
 
 DoorHypothesis UniformHypothesis(const DoorScene& s, double min_width_px, std::mt19937& rng) {

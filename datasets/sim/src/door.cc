@@ -386,9 +386,9 @@ std::optional<DoorImageLabel> LabelDoor(const BuiltDoor& door, const Eigen::Isom
   return l;
 }
 
-Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& c) {
+PinholeCamera PinholeFromCameraInfo(const io::CameraInfo& c) {
   if (c.model != io::CameraModel::kPinhole || !c.distortion.empty()) {
-    throw InputError(fmt::format("camera '{}': a floor homography needs an undistorted pinhole camera", c.name));
+    throw InputError(fmt::format("camera '{}': not an undistorted pinhole camera", c.name));
   }
   PinholeCamera pinhole;
   pinhole.width_px = c.width_px;
@@ -397,7 +397,12 @@ Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& c) {
   pinhole.fy_px = c.fy_px;
   pinhole.cx_px = c.cx_px;
   pinhole.cy_px = c.cy_px;
-  return ImageFromFloorHomography(WorldFromCamera(Pose2{}, c.mount), Eigen::Isometry3d::Identity(), pinhole);
+  return pinhole;
+}
+
+Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& c) {
+  return ImageFromFloorHomography(WorldFromCamera(Pose2{}, c.mount), Eigen::Isometry3d::Identity(),
+                                  PinholeFromCameraInfo(c));
 }
 
 Eigen::Matrix3d ImageFromFloorHomography(const Eigen::Isometry3d& world_from_camera,

@@ -64,6 +64,11 @@ struct DetectorOptions {
   std::uint32_t seed = 1;
 };
 
+// `base` with the method of a name the evals and the runner take: "adaboost", "mcmc",
+// "ddmcmc" (full maximisation) or "ddmcmc_90" (DDMCMC with the 90%-maximised early stop,
+// Sec. 5.9). Throws std::invalid_argument for another name.
+DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base);
+
 // The best score after each iteration of one chain (Fig. 5.14).
 struct ChainTrace {
   std::vector<double> best_score;

@@ -172,10 +172,14 @@ Eigen::Matrix3d ImageFromFloorHomography(const Eigen::Isometry3d& world_from_cam
                                          const Eigen::Isometry3d& world_from_floor,
                                          const PinholeCamera& camera);
 
+// A logged run's camera as a PinholeCamera (for LabelDoor and the floor homography).
+// Throws InputError for a camera that is not an undistorted pinhole one.
+PinholeCamera PinholeFromCameraInfo(const io::CameraInfo& camera);
+
 // The same for a camera of a robot on the flat floor (a logged run's camera: pinhole
 // intrinsics and mount), with the floor in the robot's frame (x forward, y left, metres):
-// the floor calibration of Sec. 5.2 that the simulator knows exactly. Throws InputError for
-// a camera that is not a pinhole one.
+// the floor calibration of Sec. 5.2 that the simulator knows exactly. Throws as
+// PinholeFromCameraInfo.
 Eigen::Matrix3d ImageFromRobotFloor(const io::CameraInfo& camera);
 
 // The doors of the `corridor_doors` scenario for a seed, as the scenario builds them

@@ -24,6 +24,19 @@ const cv::Mat& Gray(const Frame& frame, cv::Mat* buffer) {
 
 std::string F(double v) { return fmt::format("{:.4g}", v); }
 
+// For capabilities that do not drive: the operator's command passes through where the frame
+// carries one (the simulator's teleop script); otherwise nothing is commanded.
+void PassOperatorCommand(const Frame& frame, const char* why_not, Decision* out) {
+  if (frame.operator_command) {
+    out->v_mps = frame.operator_command->v_mps;
+    out->omega_radps = frame.operator_command->omega_radps;
+    out->why = "operator";
+  } else {
+    out->has_command = false;
+    out->why = why_not;
+  }
+}
+
 }  // namespace
 
 PathFollowCapability::PathFollowCapability(const io::TeachDatabase* db, const pathfollow::ReplayOptions& options)
@@ -62,14 +75,7 @@ Decision TeachCapability::Process(const Frame& frame) {
   Decision out;
   out.state = "teaching";
   out.saw = fmt::format("teach frame {}", builder_.frames());
-  if (frame.operator_command) {
-    out.v_mps = frame.operator_command->v_mps;
-    out.omega_radps = frame.operator_command->omega_radps;
-    out.why = "operator";
-  } else {
-    out.has_command = false;
-    out.why = "operator drives the robot directly";
-  }
+  PassOperatorCommand(frame, "operator drives the robot directly", &out);
   out.details = {std::to_string(builder_.frames())};
   return out;
 }
@@ -158,14 +164,7 @@ Decision DoorsCapability::Process(const Frame& frame) {
     }
   }
   Decision out;
-  if (frame.operator_command) {
-    out.v_mps = frame.operator_command->v_mps;
-    out.omega_radps = frame.operator_command->omega_radps;
-    out.why = "operator";
-  } else {
-    out.has_command = false;
-    out.why = "door detection does not drive";
-  }
+  PassOperatorCommand(frame, "door detection does not drive", &out);
   out.state = "detecting";
   out.saw = fmt::format("{} doors detected, {} tracked", detected, tracked);
   out.details = {std::to_string(detected), std::to_string(tracked), listed};

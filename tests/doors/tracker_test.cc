@@ -2,7 +2,8 @@
 // values, and the tracker on a synthetic wall panning past the camera with two doors of
 // known position: confirmation after T detections, identities kept when the detections
 // come in another order, a door carried by its tracked edges while undetected (to the
-// truth within a pixel), and tracking ended after T frames without a detection.
+// truth within a pixel), tracking ended after T frames without a detection, and a door
+// seen again soon after revived with its identity.
 
 #include <gtest/gtest.h>
 
@@ -121,9 +122,12 @@ const TrackedDoor* WithId(const std::vector<TrackedDoor>& doors, int id) {
   return nullptr;
 }
 
-TEST(DoorTrackerTest, ConfirmsKeepsIdentitiesFollowsEdgesAndEnds) {
+// revive: DoorTrackerOptions::revive_frames on (the default) or off.
+void RunPanningWall(bool revive) {
   const PanningWall wall;
-  DoorTracker tracker;  // T = 3 for both
+  DoorTrackerOptions options;  // T = 3 for both
+  if (!revive) options.revive_frames = 0;
+  DoorTracker tracker(options);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> jitter(-1.5, 1.5);
   auto detected = [&](int left, int k) {
@@ -178,7 +182,14 @@ TEST(DoorTrackerTest, ConfirmsKeepsIdentitiesFollowsEdgesAndEnds) {
       // The third frame without a detection ends A's tracking.
       EXPECT_EQ(a, nullptr);
     }
-    if (k == 9 || k == 10) {
+    if ((k == 9 || k == 10) && revive) {
+      // Seen again one frame after its tracking ended: the same door, tracked at once.
+      ASSERT_NE(a, nullptr) << "frame " << k;
+      EXPECT_TRUE(a->tracked);
+      EXPECT_EQ(a->last_update, DoorUpdate::kDetection);
+      EXPECT_NEAR(a->door.x_l, PanningWall::Truth(PanningWall::kDoorA, k).x_l, 1.6);
+    }
+    if ((k == 9 || k == 10) && !revive) {
       // Seen again: a new door, not tracked before T more detections.
       ASSERT_EQ(a, nullptr);
       bool new_a = false;
@@ -201,6 +212,10 @@ TEST(DoorTrackerTest, ConfirmsKeepsIdentitiesFollowsEdgesAndEnds) {
     }
   }
 }
+
+TEST(DoorTrackerTest, ConfirmsKeepsIdentitiesFollowsEdgesAndEnds) { RunPanningWall(/*revive=*/false); }
+
+TEST(DoorTrackerTest, ADoorSeenAgainSoonAfterItsTrackingEndedIsRevived) { RunPanningWall(/*revive=*/true); }
 
 }  // namespace
 }  // namespace otsv::doors

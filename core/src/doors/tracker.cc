@@ -125,6 +125,7 @@ bool DoorTrackerOptions::Check(std::string* error) const {
     return fail("door tracker: the affinity thresholds must be in [0, 1]");
   }
   if (confirm_frames < 1 || max_missed_frames < 1) return fail("door tracker: T must be >= 1");
+  if (revive_frames < 0) return fail("door tracker: revive_frames must be >= 0");
   if (edge_points < 2 || min_edge_points < 2 || min_edge_points > edge_points) {
     return fail("door tracker: need 2 <= min_edge_points <= edge_points");
   }
@@ -240,7 +241,10 @@ const std::vector<TrackedDoor>& DoorTracker::Update(const DoorScene& scene,
       // A door not yet tracked needs T consecutive detections: it starts again.
       if (!t.tracked) continue;
       t.consecutive = 0;
-      if (++t.missed >= options_.max_missed_frames) continue;
+      if (++t.missed >= options_.max_missed_frames) {
+        if (options_.revive_frames > 0) ended_.push_back({t, frames_});
+        continue;
+      }
       if (options_.track_lines && !prev_gray_.empty() && FollowEdges(scene, &t)) {
         t.last_update = DoorUpdate::kLines;
       } else {
@@ -262,6 +266,38 @@ const std::vector<TrackedDoor>& DoorTracker::Update(const DoorScene& scene,
     }
     if (t.door.x_r < 0 || t.door.x_l > width_ - 1) continue;  // left the image
     alive.push_back(t);
+  }
+  // Doors ended too long ago are forgotten; the others may be revived by a detection that
+  // no live door took, the best match first.
+  std::erase_if(ended_, [&](const Ended& e) { return frames_ - e.frame > options_.revive_frames; });
+  for (std::size_t j = 0; j < detections.size(); ++j) {
+    if (used[j]) continue;
+    double best = options_.min_affinity;
+    std::size_t best_k = ended_.size();
+    for (std::size_t k = 0; k < ended_.size(); ++k) {
+      const TrackedDoor& e = ended_[k].door;
+      const double gap = frames_ - ended_[k].frame + 1;
+      const DoorHypothesis predicted = Shifted(e.door, gap * e.vx_px, gap * e.vy_px);
+      const double s = PositionAffinity(predicted, detections[j], options_) *
+                       SizeAffinity(predicted, detections[j], options_) * ColorAffinity(e.color, colors[j]);
+      if (s >= best) {
+        best = s;
+        best_k = k;
+      }
+    }
+    if (best_k == ended_.size()) continue;
+    TrackedDoor t = ended_[best_k].door;
+    t.door = detections[j];
+    t.color = colors[j];
+    ++t.detections;
+    t.consecutive = 1;
+    t.missed = 0;
+    t.age += frames_ - ended_[best_k].frame + 1;
+    t.last_update = DoorUpdate::kDetection;
+    t.vx_px = t.vy_px = 0;
+    alive.push_back(t);
+    used[j] = true;
+    ended_.erase(ended_.begin() + static_cast<std::ptrdiff_t>(best_k));
   }
   for (std::size_t j = 0; j < detections.size(); ++j) {
     if (used[j]) continue;

@@ -52,6 +52,10 @@ struct DoorTrackerOptions {
   int confirm_frames = 3;        // T: consecutive detections before a door is tracked
   int max_missed_frames = 3;     // T: frames without a detection before tracking ends
   bool track_lines = true;       // carry an undetected door by its tracked edges
+  // Ours: a detection that matches (S >= min_affinity) a door whose tracking ended at most
+  // this many frames ago revives it, with its id and as tracked (the same door, seen again
+  // after a few missed detections); 0: never, every new detection is a new door.
+  int revive_frames = 10;
   int edge_points = 12;          // points tracked along each vertical edge
   int min_edge_points = 5;       // of which at least this many must be tracked per edge
   int edge_window_px = 5;        // half size of the window compared (11 x 7 px)
@@ -103,6 +107,11 @@ class DoorTracker {
 
   DoorTrackerOptions options_;
   cv::Mat prev_gray_;
+  struct Ended {
+    TrackedDoor door;
+    int frame;  // the frame its tracking ended
+  };
+  std::vector<Ended> ended_;  // tracked doors ended within revive_frames
   int width_ = 0, height_ = 0;
   std::vector<TrackedDoor> doors_;
   int next_id_ = 0;

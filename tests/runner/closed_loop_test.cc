@@ -230,10 +230,10 @@ TEST_F(ClosedLoopTest, DoorsThroughTheRunnerAreTheCorridorsDoors) {
     }
   }
   EXPECT_EQ(rows, r.doors_seen);
-  // Measured (README): 3 of the 4 tracks lie on the left wall's first door (one door
-  // tracked three times over: its track broke twice), one is a false door on the right
-  // wall, whose first door was not found. The bounds below leave room for a little noise,
-  // no more.
+  // Measured (README): 2 of the 3 tracks lie on the left wall's first door (one door
+  // tracked twice: its track broke for over 1 s), one is a false door on the right wall,
+  // whose first door was not found. The bounds below leave room for a little noise, no
+  // more.
   EXPECT_GE(static_cast<double>(on_a_door), 0.5 * rows);
   EXPECT_GE(doors_found.size(), 1u);
 }

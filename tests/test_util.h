@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,37 @@ std::string InputErrorOf(F&& f) {
   }
   ADD_FAILURE() << "expected an otsv::InputError";
   return "";
+}
+
+// What RunLimited's child did.
+struct LimitedRun {
+  enum class Outcome { kReturned, kInputError, kOtherException, kCrashed, kSkipped };
+  Outcome outcome = Outcome::kCrashed;
+  // kReturned: what f returned; kInputError / kOtherException: what(); kCrashed: how;
+  // kSkipped: why the limit could not be set up.
+  std::string message;
+};
+
+// How the disk of RunLimited's child is limited.
+struct ChildLimits {
+  // > 0: its files may grow to at most this many bytes (setrlimit RLIMIT_FSIZE, SIGXFSZ
+  // ignored: a write past the limit fails with EFBIG, as a write to a full disk fails with
+  // ENOSPC). Works unprivileged.
+  std::size_t max_file_bytes = 0;
+  // Non-empty: a tmpfs of small_disk_bytes is mounted on this (existing) folder in the
+  // child's own mount namespace (gone with the child; the parent never sees it). Needs
+  // root (CAP_SYS_ADMIN); where the mount is refused the outcome is kSkipped.
+  std::filesystem::path small_disk;
+  std::size_t small_disk_bytes = 0;
+};
+
+// Runs `f` in a forked child process under `limits` and reports how it ended. The parent's
+// gtest state is not touched by the child.
+LimitedRun RunLimited(const ChildLimits& limits, const std::function<std::string()>& f);
+inline LimitedRun RunWithFileSizeLimit(std::size_t max_file_bytes, const std::function<std::string()>& f) {
+  ChildLimits limits;
+  limits.max_file_bytes = max_file_bytes;
+  return RunLimited(limits, f);
 }
 
 // A fixture with its own empty temporary folder dir_, removed after the test.

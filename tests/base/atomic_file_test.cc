@@ -116,5 +116,73 @@ TEST_F(AtomicFileTest, TwoWritersOfOnePathDoNotShareATemporary) {
   EXPECT_EQ(FileNames(dir_), std::vector<std::string>{"out.txt"});
 }
 
+// A file written while the disk fills (here: the file-size limit of a child process, so a
+// write fails with EFBIG as a full disk's fails with ENOSPC) fails with one error naming the
+// file and why, and leaves the previous file as it was and no temporary behind.
+TEST_F(AtomicFileTest, WriteFailingOnAFullDiskLeavesThePreviousFileIntact) {
+  const fs::path path = dir_ / "summary.json";
+  const std::string old_text = "{\"metrics\": {\"old\": 1}}\n";
+  WriteFileAtomic(path, old_text);
+  const std::string big(1 << 20, 'x');  // 1 MiB, over the 64 KiB limit
+  const testing::LimitedRun r = testing::RunWithFileSizeLimit(64 * 1024, [&] {
+    WriteFileAtomic(path, big);
+    return std::string("wrote it");
+  });
+  ASSERT_EQ(r.outcome, testing::LimitedRun::Outcome::kInputError) << r.message;
+  EXPECT_EQ(r.message, path.string() + ": write failed: File too large; previous file left unchanged");
+  EXPECT_EQ(ReadAll(path), old_text);
+  EXPECT_EQ(FileNames(dir_), std::vector<std::string>{"summary.json"});
+
+  // The streaming writer: the same, whether the limit is met while writing or on Commit.
+  const testing::LimitedRun s = testing::RunWithFileSizeLimit(64 * 1024, [&] {
+    AtomicFileWriter writer(path);
+    for (int i = 0; i < 100000; ++i) writer.stream() << "line " << i << "\n";
+    writer.Commit();
+    return std::string("committed");
+  });
+  ASSERT_EQ(s.outcome, testing::LimitedRun::Outcome::kInputError) << s.message;
+  EXPECT_EQ(s.message, path.string() + ": write failed: File too large; previous file left unchanged");
+  EXPECT_EQ(ReadAll(path), old_text);
+  EXPECT_EQ(FileNames(dir_), std::vector<std::string>{"summary.json"});
+
+  // Under the limit the same child writes it.
+  const testing::LimitedRun ok = testing::RunWithFileSizeLimit(2 << 20, [&] {
+    WriteFileAtomic(path, big);
+    return std::string("wrote it");
+  });
+  EXPECT_EQ(ok.outcome, testing::LimitedRun::Outcome::kReturned) << ok.message;
+  EXPECT_EQ(ReadAll(path), big);
+}
+
+// The same on a real full disk: a 64 KiB tmpfs (mounted in a child's own mount namespace;
+// skipped where mounting is not allowed, as in an unprivileged CI container). The child
+// fills the disk with a file of its own, then writes over the previous file.
+TEST_F(AtomicFileTest, WriteFailingOnASmallTmpfsLeavesThePreviousFileIntact) {
+  testing::ChildLimits limits;
+  limits.small_disk = dir_;
+  limits.small_disk_bytes = 64 * 1024;
+  const fs::path path = dir_ / "teach.db";
+  const testing::LimitedRun r = testing::RunLimited(limits, [&] {
+    const std::string old_text(4096, 'o');
+    WriteFileAtomic(path, old_text);
+    std::string error;
+    try {
+      WriteFileAtomic(path, std::string(256 * 1024, 'n'));
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+    const bool intact = ReadAll(path) == old_text;
+    return error + "|" + (intact ? "intact" : "changed") + "|" + std::to_string(FileNames(dir_).size());
+  });
+  if (r.outcome == testing::LimitedRun::Outcome::kSkipped) GTEST_SKIP() << r.message;
+  ASSERT_EQ(r.outcome, testing::LimitedRun::Outcome::kReturned) << r.message;
+  EXPECT_EQ(r.message, path.string() + ": write failed: No space left on device; previous file left unchanged|intact|1");
+}
+
+// A WriteError is an InputError (the CLI reports it as one) of its own type.
+TEST_F(AtomicFileTest, FailuresAreWriteErrors) {
+  EXPECT_THROW(WriteFileAtomic(dir_ / "no_such_dir" / "x", "x"), WriteError);
+}
+
 }  // namespace
 }  // namespace otsv

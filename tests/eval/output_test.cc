@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "otsv/base/error.h"
 #include "test_util.h"
@@ -145,6 +147,43 @@ TEST_F(OutputTest, EnsureOutputDirCreatesParents) {
 TEST_F(OutputTest, EnsureOutputDirOnAFileThrows) {
   WriteText(dir_ / "file", "x");
   EXPECT_THROW(EnsureOutputDir(dir_ / "file"), InputError);
+}
+
+// summary.json and a CSV table written while the disk fills (the file-size limit of a child
+// process) fail with an error naming the file; the previous ones are left as they were.
+TEST_F(OutputTest, OutputsWrittenOnAFullDiskFailCleanlyAndKeepThePreviousFiles) {
+  Summary old_summary;
+  old_summary.metrics["survival"] = 0.5;
+  WriteSummary(dir_, old_summary);
+  CsvTable old_table({"frame", "error_px"});
+  old_table.AddRow({"0", "1.5"});
+  old_table.Write(dir_ / "frames.csv");
+  const std::string summary_before = ReadAll(dir_ / "summary.json");
+  const std::string table_before = ReadAll(dir_ / "frames.csv");
+
+  const testing::LimitedRun r = testing::RunWithFileSizeLimit(16 * 1024, [&] {
+    Summary big;
+    for (int i = 0; i < 2000; ++i) big.metrics["metric_" + std::to_string(i)] = i * 0.5;
+    WriteSummary(dir_, big);
+    return std::string("written");
+  });
+  ASSERT_EQ(r.outcome, testing::LimitedRun::Outcome::kInputError) << r.message;
+  EXPECT_EQ(r.message, (dir_ / "summary.json").string() + ": write failed: File too large; previous file left unchanged");
+  EXPECT_EQ(ReadAll(dir_ / "summary.json"), summary_before);
+
+  const testing::LimitedRun t = testing::RunWithFileSizeLimit(16 * 1024, [&] {
+    CsvTable big({"frame", "error_px"});
+    for (int i = 0; i < 5000; ++i) big.AddRow({std::to_string(i), "0.25"});
+    big.Write(dir_ / "frames.csv");
+    return std::string("written");
+  });
+  ASSERT_EQ(t.outcome, testing::LimitedRun::Outcome::kInputError) << t.message;
+  EXPECT_EQ(t.message, (dir_ / "frames.csv").string() + ": write failed: File too large; previous file left unchanged");
+  EXPECT_EQ(ReadAll(dir_ / "frames.csv"), table_before);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"frames.csv", "summary.json"}));
 }
 
 }  // namespace

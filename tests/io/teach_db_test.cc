@@ -96,5 +96,35 @@ TEST_F(TeachDbTest, InvalidDatabaseIsNotWrittenAndThePreviousFileSurvives) {
   EXPECT_EQ(otsv::testing::ReadAll(dir_ / "teach.db"), before);
 }
 
+// A teach database written while the disk fills (the file-size limit of a child process:
+// the write fails with EFBIG) fails with one error naming teach.db, and the previous
+// database reads back as it was.
+TEST_F(TeachDbTest, WriteFailingOnAFullDiskLeavesThePreviousDatabaseIntact) {
+  const std::filesystem::path path = dir_ / "teach.db";
+  WriteTeachDatabase(path, SmallDatabase());
+  const std::string before = otsv::testing::ReadAll(path);
+  TeachDatabase bigger = SmallDatabase();
+  for (int s = 2; s < 40; ++s) {
+    TeachSegment g = bigger.segments[1];
+    g.first_frame = s * 30;
+    g.last_frame = s * 30 + 30;
+    g.first_image = cv::Mat(24, 32, CV_8UC1);
+    cv::randu(g.first_image, 0, 255);
+    bigger.segments.push_back(g);
+  }
+  ASSERT_GT(before.size(), 2000u);
+  const otsv::testing::LimitedRun r = otsv::testing::RunWithFileSizeLimit(before.size() + 1000, [&] {
+    WriteTeachDatabase(path, bigger);
+    return std::string("written");
+  });
+  ASSERT_EQ(r.outcome, otsv::testing::LimitedRun::Outcome::kInputError) << r.message;
+  EXPECT_EQ(r.message, path.string() + ": write failed: File too large; previous file left unchanged");
+  EXPECT_EQ(otsv::testing::ReadAll(path), before);
+  EXPECT_EQ(ReadTeachDatabase(path).segments.size(), 2u);
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 1);  // no temporary left
+}
+
 }  // namespace
 }  // namespace otsv::io

@@ -6,7 +6,9 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <streambuf>
 #include <system_error>
+#include <vector>
 
 #include "otsv/base/error.h"
 
@@ -27,15 +29,59 @@ std::filesystem::path TempPathFor(const std::filesystem::path& path) {
   return path.parent_path() / name;
 }
 
-// fsync so that a power cut after the rename cannot leave an empty file under the new name.
-void SyncFile(const std::filesystem::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
+std::string Reason(int err) { return std::strerror(err); }
 
 }  // namespace
+
+// A stream buffer over a file descriptor that checks every write(2) and keeps the first
+// error's errno, so that Commit() can say why a write failed (ENOSPC, EFBIG, EIO).
+class AtomicFileWriter::Buffer : public std::streambuf {
+ public:
+  explicit Buffer(int fd) : fd_(fd), buffer_(64 * 1024) { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
+  ~Buffer() override { CloseFd(); }
+
+  int fd() const { return fd_; }
+  int error() const { return error_; }
+  // Closes the descriptor; the errno of a failed close(2), else 0.
+  int CloseFd() {
+    if (fd_ < 0) return 0;
+    const int rc = ::close(fd_);
+    fd_ = -1;
+    return rc == 0 ? 0 : errno;
+  }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!Drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+  int sync() override { return Drain() ? 0 : -1; }
+
+ private:
+  bool Drain() {
+    if (error_ != 0) return false;
+    const char* p = pbase();
+    while (p < pptr()) {
+      const ssize_t n = ::write(fd_, p, static_cast<std::size_t>(pptr() - p));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        error_ = n < 0 ? errno : EIO;
+        return false;
+      }
+      p += n;
+    }
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return true;
+  }
+
+  int fd_;
+  std::vector<char> buffer_;
+  int error_ = 0;
+};
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
   AtomicFileWriter writer(path);
@@ -44,16 +90,16 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view content
 }
 
 AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
-    : path_(std::move(path)), tmp_path_(TempPathFor(path_)) {
-  out_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_) {
-    throw InputError(path_, std::string("cannot open for writing: ") + std::strerror(errno));
-  }
+    : path_(std::move(path)), tmp_path_(TempPathFor(path_)), out_(nullptr) {
+  const int fd = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(path_, "cannot open for writing: " + Reason(errno));
+  buffer_ = std::make_unique<Buffer>(fd);
+  out_.rdbuf(buffer_.get());
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
   if (!committed_) {
-    out_.close();
+    buffer_->CloseFd();
     std::error_code ec;
     std::filesystem::remove(tmp_path_, ec);
   }
@@ -61,22 +107,24 @@ AtomicFileWriter::~AtomicFileWriter() {
 
 void AtomicFileWriter::Commit() {
   if (committed_) return;
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok || out_.fail()) {
+  auto fail = [&](const std::string& what) {
+    buffer_->CloseFd();
     std::error_code ec;
     std::filesystem::remove(tmp_path_, ec);
-    throw InputError(path_, "write failed (disk full?); previous file left unchanged");
+    return WriteError(path_, what + "; previous file left unchanged");
+  };
+  out_.flush();
+  if (!out_) {
+    throw fail(buffer_->error() != 0 ? "write failed: " + Reason(buffer_->error())
+                                     : std::string("write failed (stream error)"));
   }
-  SyncFile(tmp_path_);
+  // fsync before the rename, so that a power cut after it cannot leave an empty file under
+  // the final name; a failed fsync is a failed write (the data may not be on the disk).
+  if (::fsync(buffer_->fd()) != 0) throw fail("sync failed: " + Reason(errno));
+  if (const int err = buffer_->CloseFd(); err != 0) throw fail("close failed: " + Reason(err));
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);
-  if (ec) {
-    const std::string reason = ec.message();  // before remove() overwrites ec
-    std::filesystem::remove(tmp_path_, ec);
-    throw InputError(path_, "cannot rename temporary file into place: " + reason);
-  }
+  if (ec) throw fail("cannot rename temporary file into place: " + ec.message());
   committed_ = true;
 }
 

@@ -27,15 +27,18 @@ constexpr std::uint64_t kMaxSamples = std::uint64_t{1} << 30;
 // OIIO keeps a per-object error string; the JPEG reader records libjpeg's "Premature end
 // of JPEG file" warning there while read_image() still returns true and has_error() stays
 // false (OIIO 2.4), so the message itself is what tells a truncated file from a whole one.
-std::string TakeError(const OIIO::ImageInput& in) {
-  std::string error = in.geterror();
+// OIIO's errors may span lines (libpng's, then OIIO's own): one line, joined by "; ", so
+// that an error stays one line on stderr.
+std::string OneLine(std::string error) {
   while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+  for (std::size_t pos; (pos = error.find('\n')) != std::string::npos;) error.replace(pos, 1, "; ");
   return error;
 }
 
+std::string TakeError(const OIIO::ImageInput& in) { return OneLine(in.geterror()); }
+
 std::string TakeGlobalError() {
-  std::string error = OIIO::geterror();
-  while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+  const std::string error = OneLine(OIIO::geterror());
   return error.empty() ? "unknown OpenImageIO error" : error;
 }
 
@@ -151,7 +154,7 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
 
   const std::filesystem::path tmp_path = TempPathFor(path);
   std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp_path.string());
-  if (!out) throw InputError(path, "cannot write image: " + TakeGlobalError());
+  if (!out) throw WriteError(path, "cannot write image: " + TakeGlobalError());
 
   // Removes the temporary file on every failure path below.
   struct TempGuard {
@@ -165,7 +168,7 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
 
   const OIIO::ImageSpec spec(pixels.cols, pixels.rows, pixels.channels(), OIIO::TypeDesc::UINT8);
   if (!out->open(tmp_path.string(), spec)) {
-    throw InputError(path, "cannot open for writing: " + out->geterror());
+    throw WriteError(path, "cannot open for writing: " + out->geterror());
   }
   // Explicit strides: a cv::Mat ROI is not contiguous.
   const bool ok = out->write_image(OIIO::TypeDesc::UINT8, pixels.data,
@@ -173,11 +176,11 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
                                    static_cast<OIIO::stride_t>(pixels.step[0]));
   const bool closed = out->close();
   if (!ok || !closed) {
-    throw InputError(path, "image write failed (disk full?): " + out->geterror());
+    throw WriteError(path, "image write failed (disk full?): " + out->geterror());
   }
   std::error_code ec;
   std::filesystem::rename(tmp_path, path, ec);
-  if (ec) throw InputError(path, "cannot rename temporary file into place: " + ec.message());
+  if (ec) throw WriteError(path, "cannot rename temporary file into place: " + ec.message());
   guard.keep = true;
 }
 

@@ -861,8 +861,8 @@ FrameRecord LoggedRunWriter::AppendFrame(const FrameRecord& record,
       const std::string reason = n < 0 ? std::strerror(errno) : "no progress";
       // Take back a partial line, so that the next append does not glue onto it.
       const bool restored = ::ftruncate(csv_fd_, static_cast<off_t>(csv_size_)) == 0;
-      throw fail(fmt::format("append failed ({}){}", reason,
-                             restored ? "" : "; frames.csv may end in a partial line"));
+      throw WriteError(csv, fmt::format("frame {} (t_ns {}): append failed ({}){}", frame_count_, record.t_ns, reason,
+                                        restored ? "" : "; frames.csv may end in a partial line"));
     }
     done += static_cast<std::size_t>(n);
   }
@@ -879,7 +879,7 @@ void LoggedRunWriter::Close() {
     const bool synced = ::fsync(csv_fd_) == 0;
     const int err = errno;
     CloseFd();
-    if (!synced) throw InputError(csv, std::string("sync failed: ") + std::strerror(err));
+    if (!synced) throw WriteError(csv, std::string("sync failed: ") + std::strerror(err));
   }
   info_.frame_count = frame_count_;
   WriteFileAtomic(dir_ / kRunJsonName, RunJsonText(info_));

@@ -27,4 +27,12 @@ class InputError : public std::runtime_error {
   std::size_t line_ = 0;
 };
 
+// Writing an output file failed (disk full, file too large, I/O error): an InputError
+// naming the file, so the CLI reports it the same way, but a distinct type, so that the
+// runner can tell a failing disk (a fault: the robot stops) from a record it refused.
+class WriteError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 }  // namespace otsv

@@ -25,7 +25,8 @@ cv::Mat ReadImageOfSize(const std::filesystem::path& path, cv::Size expected,
                         ColorMode mode = ColorMode::kGray);
 
 // Writes an 8-bit grey or BGR image; the format follows the extension (.png, .jpg, ...).
-// Written to a temporary name and renamed. Throws InputError on failure.
+// Written to a temporary name and renamed. Throws InputError for an image it cannot
+// write and WriteError (an InputError) when writing the file fails.
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image);
 
 }  // namespace otsv::image

@@ -183,8 +183,9 @@ class LoggedRunWriter {
   // and hands it to the OS (a killed process loses nothing already appended). The record's
   // image_paths are ignored and replaced by the written paths; the written record is
   // returned. Throws InputError (naming frames.csv and the frame) when the images do not
-  // match the cameras, t_ns does not increase, a pose is not finite, or a write fails; the
-  // run is left as it was before the call, apart from image files no line refers to.
+  // match the cameras, t_ns does not increase or a pose is not finite, and WriteError (an
+  // InputError) when a write fails (disk full); the run is left as it was before the call,
+  // apart from image files no line refers to.
   FrameRecord AppendFrame(const FrameRecord& record, const std::vector<cv::Mat>& images);
 
   // Syncs and closes frames.csv, then rewrites run.json with frame_count. Calling it twice

@@ -59,6 +59,10 @@ void AddCommonFlags(CLI::App* c, RunFlags* f) {
   c->add_option("--rt-priority", o.pipeline.realtime_priority,
                 "SCHED_FIFO priority of the pipeline's threads (0: off; needs CAP_SYS_NICE)")
       ->capture_default_str();
+  c->add_option("--stats-every", o.pipeline.stats_every_s,
+                "Every this many seconds a line of the interval's figures (frames, drops, stops, latency quantiles) "
+                "in stats_intervals.csv (0: off)")
+      ->capture_default_str();
   c->add_option("--image-format", f->image_format, "Recorded frames: png (lossless) or jpg")
       ->check(CLI::IsMember({"png", "jpg"}))
       ->capture_default_str();
@@ -118,6 +122,9 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
   r->add_option("--teach", replay->teach, "The teach run (a folder with teach.db) or the teach.db file")->required();
   r->add_option("--variant", replay->variant, "combination or vision_only")
       ->check(CLI::IsMember({"combination", "vision_only"}))
+      ->capture_default_str();
+  r->add_option("--laps", replay->options.laps,
+                "Simulator: follow the path this many times, the robot put back at the start after each (soak runs)")
       ->capture_default_str();
   r->add_option("--start-offset-lateral", replay->options.start_lateral_m, "Simulator: start to the left, m");
   r->add_option("--start-offset-along", replay->options.start_along_m, "Simulator: start ahead, m");

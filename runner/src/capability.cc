@@ -26,7 +26,11 @@ std::string F(double v) { return fmt::format("{:.4g}", v); }
 }  // namespace
 
 PathFollowCapability::PathFollowCapability(const io::TeachDatabase* db, const pathfollow::ReplayOptions& options)
-    : replayer_(db, options) {}
+    : db_(db), options_(options) {
+  replayer_.emplace(db, options);
+}
+
+void PathFollowCapability::Restart() { replayer_.emplace(db_, options_); }
 
 std::vector<std::string> PathFollowCapability::DetailColumns() const {
   return {"segment", "features", "votes_left", "votes_right", "delta", "heading_right_rad",
@@ -37,7 +41,7 @@ Decision PathFollowCapability::Process(const Frame& frame) {
   // Without odometry the replayer gets NaN and stops (replay.h: non-finite odometry stops).
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Pose2 odometry = frame.odometry.value_or(Pose2{nan, nan, nan});
-  const pathfollow::ReplayDecision d = replayer_.Step(Gray(frame, &gray_), frame.t_s, odometry);
+  const pathfollow::ReplayDecision d = replayer_->Step(Gray(frame, &gray_), frame.t_s, odometry);
   Decision out;
   out.v_mps = d.v_mps;
   out.omega_radps = d.omega_radps;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -114,11 +115,54 @@ RunResult Finish(const RunOptions& o, const Assembly& a, const std::string& mode
   return result;
 }
 
+// `run replay --laps N`: when the follower reaches the end of the path and laps remain, the
+// simulator starts the route again and the follower the path; frames of the old lap still
+// in flight get a zero command.
+class LapsCapability : public Capability {
+ public:
+  LapsCapability(PathFollowCapability* follower, SimSource* sim, int laps)
+      : follower_(follower), sim_(sim), laps_(laps) {}
+  std::string Name() const override { return follower_->Name(); }
+  std::vector<std::string> DetailColumns() const override { return follower_->DetailColumns(); }
+  Decision Process(const Frame& frame) override {
+    if (waiting_) {
+      if (sim_->lap() < lap_ - 1 || frame.t_s < sim_->lap_start_t_s()) {
+        Decision d;
+        d.state = "lap";
+        d.saw = fmt::format("a frame of lap {}", lap_);
+        d.why = fmt::format("lap {} of {} done; waiting for the robot at the start", lap_, laps_);
+        return d;
+      }
+      waiting_ = false;
+      follower_->Restart();
+    }
+    Decision d = follower_->Process(frame);
+    if (d.finished && lap_ < laps_) {
+      d.finished = false;
+      d.v_mps = d.omega_radps = 0.0;
+      d.state = "lap";
+      d.why = fmt::format("lap {} of {} done: {}", lap_, laps_, d.why);
+      ++lap_;
+      waiting_ = true;
+      sim_->RestartLap();
+    }
+    return d;
+  }
+
+ private:
+  PathFollowCapability* follower_;
+  SimSource* sim_;
+  int laps_;
+  int lap_ = 1;  // 1-based, the lap being driven (or, while waiting_, the next one)
+  bool waiting_ = false;
+};
+
 RecorderOptions MakeRecorderOptions(const RunOptions& o) {
   RecorderOptions ro;
   ro.overwrite = o.overwrite;
   ro.image_extension = o.image_extension;
   ro.wait_when_full = !o.sim_scenario.empty() && o.lockstep;
+  ro.interval_stats = o.pipeline.stats_every_s > 0;
   return ro;
 }
 
@@ -142,6 +186,18 @@ bool RunOptions::Check(std::string* error) const {
   if (width_px < 16 || height_px < 16 || width_px > 4096 || height_px > 4096) return fail("--width/--height must be 16..4096");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be in (0, 1000] Hz");
   if (!(hfov_deg > 1 && hfov_deg < 179)) return fail("--hfov must be in (1, 179) degrees");
+  if (robot == "udp") {
+    // Bad addresses are bad options (a usage error), found before anything starts.
+    try {
+      ParseHostPort(udp.listen, "--udp-listen");
+      ParseHostPort(udp.robot, "--udp-robot");
+    } catch (const InputError& e) {
+      return fail(e.what());
+    }
+    if (udp.deadline_ms < 1 || udp.deadline_ms > 10000) return fail("--udp-deadline: must be 1..10000 ms");
+  }
+  if (laps < 1) return fail("--laps must be >= 1");
+  if (laps > 1 && sim_scenario.empty()) return fail("--laps needs the simulator (--sim)");
   if (!std::isfinite(start_lateral_m) || !std::isfinite(start_along_m) || !std::isfinite(start_heading_deg)) {
     return fail("start offsets must be finite");
   }
@@ -159,10 +215,22 @@ RunResult RunTeach(const RunOptions& o) {
   Recorder recorder(o.out, info, teach.DetailColumns(), MakeRecorderOptions(o));
   Pipeline pipeline(a.source.get(), &teach, a.link.get(), &recorder, &DefaultClock(), po);
   RunStats stats = pipeline.Run();
-  const io::TeachDatabase db = teach.Finish(a.sim != nullptr ? "sim:" + o.sim_scenario : o.out.string());
-  io::WriteTeachDatabase(o.out / "teach.db", db);
+  std::optional<io::TeachDatabase> db;
+  std::string teach_error;
+  try {
+    db = teach.Finish(a.sim != nullptr ? "sim:" + o.sim_scenario : o.out.string());
+  } catch (const InputError& e) {
+    teach_error = e.what();  // the recording and stats.json are still written
+  }
+  if (!db) {
+    const std::int64_t recorded = stats.frames_recorded;
+    Finish(o, a, "teach", std::move(stats));
+    throw InputError(o.out / "teach.db",
+                     fmt::format("not written: {} ({} frames recorded)", teach_error, recorded));
+  }
+  io::WriteTeachDatabase(o.out / "teach.db", *db);
   RunResult result = Finish(o, a, "teach", std::move(stats));
-  result.teach_segments = static_cast<int>(db.segments.size());
+  result.teach_segments = static_cast<int>(db->segments.size());
   return result;
 }
 
@@ -176,7 +244,9 @@ RunResult RunReplay(const RunOptions& o) {
   // As `eval pathfollow`: a replay may take twice the teach run's frames and 10 s more.
   const int teach_frames = static_cast<int>(db.segments.back().last_frame + 1);
   const double rate = db.rate_hz > 0 ? db.rate_hz : o.rate_hz;
-  Assembly a = Assemble(o, /*teach=*/false, o.max_frames > 0 ? o.max_frames : static_cast<int>(2.0 * teach_frames + 10.0 * rate));
+  const double lap_frames = 2.0 * teach_frames + 10.0 * rate;
+  Assembly a = Assemble(o, /*teach=*/false,
+                        o.max_frames > 0 ? o.max_frames : static_cast<int>(std::min(2e9, o.laps * lap_frames)));
   const io::RunInfo info = a.source->Info();
   const io::CameraInfo& cam = info.cameras.at(0);
   if (cam.width_px != db.width_px || cam.height_px != db.height_px) {
@@ -186,10 +256,12 @@ RunResult RunReplay(const RunOptions& o) {
   pathfollow::ReplayOptions ro = o.replay_options;
   if (a.sim != nullptr) ro.seed = a.session_seed;  // as eval pathfollow's trials
   PathFollowCapability follower(&db, ro);
+  LapsCapability laps(&follower, a.sim, o.laps);
+  Capability* capability = o.laps > 1 ? static_cast<Capability*>(&laps) : &follower;
   Recorder recorder(o.out, info, follower.DetailColumns(), MakeRecorderOptions(o));
   PipelineOptions po = o.pipeline;
   po.wall_clock_safety = !a.sim || !o.lockstep;
-  Pipeline pipeline(a.source.get(), &follower, a.link.get(), &recorder, &DefaultClock(), po);
+  Pipeline pipeline(a.source.get(), capability, a.link.get(), &recorder, &DefaultClock(), po);
   return Finish(o, a, "replay", pipeline.Run());
 }
 

@@ -31,7 +31,46 @@ std::string RaisePriority(int priority) {
   return rc == 0 ? "" : fmt::format("refused ({})", std::strerror(rc));
 }
 
+// The figures of one interval of a run (PipelineOptions::stats_every_s), from RunStats'
+// running totals at its start and end.
+struct IntervalStats {
+  std::int64_t start_ns = 0;
+  std::int64_t captured = 0, processed = 0, dropped = 0, watchdog = 0;
+  std::size_t latency_begin = 0, stops = 0;
+  double max_gap_ms = 0.0;
+
+  void Begin(const RunStats& s, std::int64_t now_ns) {
+    start_ns = now_ns;
+    captured = s.frames_captured;
+    processed = s.frames_processed;
+    dropped = s.frames_dropped;
+    watchdog = s.watchdog_trips;
+    latency_begin = s.latency_ms.size();
+    stops = s.stops.size();
+    max_gap_ms = 0.0;
+  }
+  // A line of stats_intervals.csv (kIntervalStatsHeader).
+  std::string Line(const RunStats& s, double t_run_s) const {
+    const std::vector<double> latency(s.latency_ms.begin() + static_cast<std::ptrdiff_t>(latency_begin),
+                                      s.latency_ms.end());
+    auto f = [](double x) { return std::isfinite(x) ? fmt::format("{:.4f}", x) : std::string("nan"); };
+    const double max_ms = latency.empty() ? std::nan("") : *std::max_element(latency.begin(), latency.end());
+    return CsvLine({fmt::format("{:.3f}", t_run_s), std::to_string(s.frames_captured - captured),
+                    std::to_string(s.frames_processed - processed), std::to_string(s.frames_dropped - dropped),
+                    std::to_string(s.stops.size() - stops), std::to_string(s.watchdog_trips - watchdog),
+                    std::to_string(latency.size()), f(Quantile(latency, 0.5)), f(Quantile(latency, 0.95)),
+                    f(Quantile(latency, 0.99)), f(max_ms), f(max_gap_ms)});
+  }
+};
+
 }  // namespace
+
+const std::vector<std::string>& IntervalStatsColumns() {
+  static const std::vector<std::string> columns = {
+      "t_s",     "frames_captured", "frames_processed", "frames_dropped", "stops",  "watchdog_trips",
+      "latency_count", "latency_p50_ms", "latency_p95_ms", "latency_p99_ms", "latency_max_ms", "control_max_gap_ms"};
+  return columns;
+}
 
 const std::atomic<int>* InstallStopSignals() {
   struct sigaction sa {};
@@ -57,6 +96,7 @@ bool PipelineOptions::Check(std::string* error) const {
   if (!(out_of_range_factor >= 1)) return fail("out-of-range factor must be >= 1");
   if (!(max_duration_s >= 0) || !std::isfinite(max_duration_s)) return fail("--max-duration must be >= 0");
   if (realtime_priority < 0 || realtime_priority > 99) return fail("--rt-priority must be 0..99");
+  if (!(stats_every_s >= 0) || !std::isfinite(stats_every_s)) return fail("--stats-every must be >= 0");
   return true;
 }
 
@@ -301,13 +341,20 @@ void Pipeline::ControlLoop() {
   std::optional<std::int64_t> last_send_ns;
   Command last_sent;
   std::int64_t tick = 0, last_progress_ns = s.start_ns;
+  const std::int64_t stats_every_ns = SecondsToNs(options_.stats_every_s);
+  IntervalStats interval;
   std::unique_lock<std::mutex> lock(s.mutex);
+  interval.Begin(s.stats, s.start_ns);
   for (;; ++tick) {
     s.decision_cv.wait_for(lock, period, [&] {
       return s.new_decision || !s.stop_request.empty() || s.source_ended || !s.source_fault.empty();
     });
     const std::int64_t now = clock_->NowNs();
-    if (tick > 0) s.stats.control_max_gap_ms = std::max(s.stats.control_max_gap_ms, NsToSeconds(now - s.heartbeat_ns) * 1e3);
+    if (tick > 0) {
+      const double gap_ms = NsToSeconds(now - s.heartbeat_ns) * 1e3;
+      s.stats.control_max_gap_ms = std::max(s.stats.control_max_gap_ms, gap_ms);
+      interval.max_gap_ms = std::max(interval.max_gap_ms, gap_ms);
+    }
     s.heartbeat_ns = now;
     if (options_.control_tick_hook) {
       lock.unlock();
@@ -353,6 +400,8 @@ void Pipeline::ControlLoop() {
       reason = fmt::format("no valid odometry from the robot for {:.0f} ms", options_.odometry_timeout_s * 1e3);
     } else if (latest->fault) {
       reason = latest->decision.why;
+    } else if (const std::string disk = recorder_ != nullptr ? recorder_->write_fault() : ""; !disk.empty()) {
+      reason = "recording failed: " + disk;
     } else if (latest->decision.stop) {
       reason = capability_->Name() + ": " + latest->decision.why;
     } else if (!std::isfinite(latest->decision.v_mps) || !std::isfinite(latest->decision.omega_radps)) {
@@ -403,6 +452,15 @@ void Pipeline::ControlLoop() {
       if (fresh && capture_ns > 0) s.stats.latency_ms.push_back(NsToSeconds(sent_ns - capture_ns) * 1e3);
       last_send_ns = sent_ns;
       last_sent = cmd;
+    }
+    if (stats_every_ns > 0 && now - interval.start_ns >= stats_every_ns) {
+      const std::string line = interval.Line(s.stats, t_run_s);
+      interval.Begin(s.stats, now);
+      if (recorder_ != nullptr) {
+        lock.unlock();
+        recorder_->AddIntervalStats(line);
+        lock.lock();
+      }
     }
     if (options_.progress != nullptr && now - last_progress_ns > 5 * kNsPerS) {
       last_progress_ns = now;

@@ -12,13 +12,14 @@
 #include <variant>
 
 #include "otsv/base/error.h"
+#include "otsv/runner/pipeline.h"
 
 namespace otsv::runner {
 namespace fs = std::filesystem;
 
 LineAppender::LineAppender(const fs::path& path, const std::string& header_line) : path_(path) {
   fd_ = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError(path, fmt::format("cannot create: {}", std::strerror(errno)));
+  if (fd_ < 0) throw WriteError(path, fmt::format("cannot create: {}", std::strerror(errno)));
   Append(header_line);
 }
 
@@ -28,10 +29,18 @@ LineAppender::~LineAppender() {
 
 void LineAppender::Append(const std::string& line) {
   // One write(2) per line: what a SIGKILL leaves is whole lines and at most one cut-off last.
-  const ssize_t n = write(fd_, line.data(), line.size());
+  ssize_t n;
+  do {
+    n = write(fd_, line.data(), line.size());
+  } while (n < 0 && errno == EINTR);
   if (n != static_cast<ssize_t>(line.size())) {
-    throw InputError(path_, fmt::format("write failed: {}", n < 0 ? std::strerror(errno) : "short write"));
+    const std::string reason = n < 0 ? std::strerror(errno) : "short write";
+    // A full disk or the file-size limit takes part of a line: take it back, so the file
+    // stays whole lines and the next line does not glue onto a piece of this one.
+    const bool restored = n <= 0 || ftruncate(fd_, static_cast<off_t>(size_)) == 0;
+    throw WriteError(path_, fmt::format("write failed: {}{}", reason, restored ? "" : "; the file may end in a partial line"));
   }
+  size_ += line.size();
 }
 
 std::string CsvLine(const std::vector<std::string>& cells) {
@@ -79,6 +88,7 @@ Recorder::Recorder(const fs::path& dir, const io::RunInfo& info, std::vector<std
   decisions_.emplace(dir / "decisions.csv", CsvLine(header));
   commands_.emplace(dir / "commands.csv", CsvLine({"t_s", "frame", "v_mps", "omega_radps", "stop_reason"}));
   events_.emplace(dir / "events.csv", CsvLine({"t_s", "event", "reason"}));
+  if (options.interval_stats) intervals_.emplace(dir / "stats_intervals.csv", CsvLine(IntervalStatsColumns()));
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -137,6 +147,10 @@ void Recorder::AddEvent(double t_s, const std::string& event, const std::string&
   Push(Item{std::pair<int, std::string>(1, CsvLine({F(t_s, 9), event, reason}))}, false);
 }
 
+void Recorder::AddIntervalStats(const std::string& line) {
+  if (intervals_) Push(Item{std::pair<int, std::string>(2, line)}, false);
+}
+
 void Recorder::Loop() {
   // Encoding and writing images is the heaviest work of a run and the least urgent: below
   // the pipeline's threads (nice +10 for this thread only; Linux's setpriority on a tid).
@@ -151,23 +165,39 @@ void Recorder::Loop() {
       queue_.pop_front();
     }
     bool frame_ok = true;
-    std::string error;
+    std::string error, write_error;
+    // Which file: 0 frames (the logged run), 1 decisions, 2 commands, 3 events, 4 intervals.
+    int stream = 0;
     try {
       if (auto* f = std::get_if<Item::FrameItem>(&item.what)) {
         // The logged-run format needs finite odometry and growing times: a frame that has
         // neither is left out (the decisions say what happened then).
         writer_->AppendFrame(f->record, f->images);
       } else if (auto* line = std::get_if<std::string>(&item.what)) {
+        stream = 1;
         decisions_->Append(*line);
       } else {
         const auto& [file, text] = std::get<std::pair<int, std::string>>(item.what);
-        (file == 0 ? *commands_ : *events_).Append(text);
+        stream = 2 + file;
+        (file == 0 ? *commands_ : file == 1 ? *events_ : *intervals_).Append(text);
       }
+    } catch (const WriteError& e) {
+      // The disk failed (full, too large, I/O): a fault, until a later write to this file
+      // succeeds.
+      frame_ok = false;
+      error = write_error = e.what();
     } catch (const std::exception& e) {
       frame_ok = false;
       error = e.what();
     }
     std::lock_guard<std::mutex> lock(mutex_);
+    // The first error of a fault stays its message (a stable stop reason) until it clears.
+    WriteFault& fault = write_faults_[static_cast<std::size_t>(stream)];
+    if (write_error.empty()) {
+      fault.message.clear();
+    } else if (fault.message.empty()) {
+      fault = {++fault_count_, write_error};
+    }
     if (std::holds_alternative<Item::FrameItem>(item.what)) {
       --queued_frames_;
       ++(frame_ok ? written_ : left_out_);
@@ -198,6 +228,17 @@ std::int64_t Recorder::frames_written() const {
 std::int64_t Recorder::frames_left_out() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return left_out_;
+}
+
+std::string Recorder::write_fault() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // The oldest fault that has not cleared: the stop reason stays the same while the disk
+  // stays full, though the other files fail too.
+  const WriteFault* oldest = nullptr;
+  for (const WriteFault& f : write_faults_) {
+    if (!f.message.empty() && (oldest == nullptr || f.order < oldest->order)) oldest = &f;
+  }
+  return oldest != nullptr ? oldest->message : "";
 }
 
 std::vector<std::string> Recorder::errors() const {

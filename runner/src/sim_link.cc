@@ -6,10 +6,12 @@ namespace otsv::runner {
 
 SimSource::SimSource(sim::Scenario scenario, const sim::SessionOptions& session, const SimSourceOptions& options,
                      const Clock* clock)
-    : options_(options), robot_(session.robot), clock_(clock) {
+    : scenario_(scenario), session_options_(session), options_(options), robot_(session.robot), clock_(clock) {
   if (options.teleop) teleop_ = std::make_unique<sim::TeleopDriver>(scenario.teleop);
   session_ = std::make_unique<sim::SimSession>(std::move(scenario), session);
 }
+
+void SimSource::RestartLap() { restart_requested_ = true; }
 
 SimSource::~SimSource() = default;
 
@@ -40,12 +42,23 @@ ReadStatus SimSource::Read(Frame* frame, std::string* /*error*/) {
     }
     if (!options_.lockstep) clock_->SleepUntilNs(start_ns_ + SecondsToNs(frames_ * session_->dt_s()));
     if (!command.stop_reason.empty()) command.v_mps = command.omega_radps = 0.0;
-    session_->Step(command.v_mps, command.omega_radps);
+    if (restart_requested_.exchange(false)) {
+      sim::SessionOptions so = session_options_;
+      so.seed += static_cast<std::uint32_t>(lap_.load() + 1);
+      session_.reset();  // one rendering context at a time
+      session_ = std::make_unique<sim::SimSession>(scenario_, so);
+      t_offset_s_ = last_t_s_ + session_->dt_s() - session_->frame().t_s;
+      lap_start_t_s_ = session_->frame().t_s + t_offset_s_;
+      ++lap_;
+    } else {
+      session_->Step(command.v_mps, command.omega_radps);
+    }
   }
   ++frames_;
   const sim::SimFrame& f = session_->frame();
   const io::FrameRecord record = session_->Record();
-  frame->t_s = f.t_s;
+  frame->t_s = f.t_s + t_offset_s_;
+  last_t_s_ = frame->t_s;
   frame->images.clear();
   for (const cv::Mat& m : f.images) frame->images.push_back(m.clone());
   frame->odometry = f.odometry;

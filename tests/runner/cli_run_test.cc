@@ -44,8 +44,10 @@ TEST_F(CliRunTest, UsageAndInputErrors) {
   EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
   r = Run("run replay --images " + (dir_ / "none").string() + " --teach x --out " + (dir_ / "x").string());
   EXPECT_EQ(r.exit_code, 1) << r.err;
+  // A bad UDP address is a bad option: a usage error, before any source is opened.
   r = Run("run teach --logged " + dir_.string() + " --udp-listen nowhere --robot udp --out " + (dir_ / "x").string());
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--udp-listen: 'nowhere' is not IPV4:PORT"), std::string::npos) << r.err;
 }
 
 TEST_F(CliRunTest, ShortTeachAndReplayInTheSimulator) {

@@ -7,9 +7,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <fstream>
-#include <sstream>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <random>
 #include <thread>
 
 #include "fakes.h"
@@ -58,46 +66,145 @@ TEST_F(RecorderTest, CleanRunIsComplete) {
   EXPECT_GT(CountLines(dir_ / "run" / "commands.csv"), 10);
 }
 
+// Whole CSV lines of a file written by LineAppender: every line but a last one without its
+// '\n' has `columns` cells (no cell the recorder writes here is quoted). Returns the count.
+int CheckWholeLines(const fs::path& path, std::size_t columns) {
+  const std::string text = otsv::testing::ReadAll(path);
+  int whole = 0;
+  std::size_t start = 0;
+  for (std::size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1) {
+    const std::string line = text.substr(start, end - start);
+    EXPECT_EQ(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1, columns)
+        << path << " line " << whole + 1 << ": " << line;
+    ++whole;
+  }
+  return whole;
+}
+
+// A child process records a run as fast as the disk lets it (every frame, none left out)
+// until the parent kills it with SIGKILL after a delay drawn from a seeded generator, 40
+// times: each run reads back to its last complete frame (every frame read back is whole:
+// its image loads with its pixels, its odometry is the source's, frames are consecutive),
+// the reader says it was cut short, and the CSV logs beside it are whole lines.
 TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
-  const fs::path run_dir = dir_ / "killed";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    // The child: a runner recording at 100 Hz until it is killed.
-    testing::FakeSource source(100.0);
+  constexpr int kKills = 40;
+  std::mt19937 rng(20261213);
+  std::uniform_int_distribution<int> delay_ms(0, 120);
+  int with_frames = 0, without_run = 0;
+  std::size_t most_frames = 0;
+  for (int kill_no = 0; kill_no < kKills; ++kill_no) {
+    const fs::path run_dir = dir_ / fmt::format("killed{:02d}", kill_no);
+    const int delay = delay_ms(rng);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      // The child: a runner recording at 1 kHz (the disk is the limit) until it is killed.
+      testing::FakeSource source(1000.0);
+      testing::FakeCapability capability;
+      NullRobotLink link;
+      RecorderOptions options;
+      options.wait_when_full = true;  // every frame recorded: frame k is the source's k-th
+      Recorder recorder(run_dir, source.Info(), capability.DetailColumns(), options);
+      Pipeline pipeline(&source, &capability, &link, &recorder, &DefaultClock(), PipelineOptions());
+      pipeline.Run();
+      _exit(3);  // not reached: nothing ends this run
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "kill " << kill_no;
+
+    SCOPED_TRACE(fmt::format("kill {} after {} ms", kill_no, delay));
+    if (!fs::exists(run_dir / io::kRunJsonName)) {
+      // Killed before the run was created (run.json is written last): not a run, and the
+      // reader says so instead of reading half of one.
+      ++without_run;
+      EXPECT_THAT(otsv::testing::InputErrorOf([&] { io::ReadLoggedRun(run_dir); }), HasSubstr("run.json"));
+      continue;
+    }
+    const io::LoggedRun run = io::ReadLoggedRun(run_dir);
+    EXPECT_TRUE(run.cut_short);
+    EXPECT_FALSE(run.info.frame_count.has_value());
+    for (std::size_t k = 0; k < run.frames.size(); ++k) {
+      ASSERT_NEAR(run.frames[k].odom.x_m, 0.01 * static_cast<double>(k), 1e-9) << "frame " << k;
+      ASSERT_EQ(run.frames[k].t_ns, static_cast<std::int64_t>(k) * 1'000'000) << "frame " << k;
+      const cv::Mat image = io::LoadFrameImage(run, k, 0);
+      ASSERT_EQ(image.size(), cv::Size(64, 48)) << "frame " << k;
+      double lo = 0, hi = 0;
+      cv::minMaxLoc(image, &lo, &hi);
+      ASSERT_TRUE(lo == static_cast<double>(k % 256) && hi == lo) << "frame " << k << ": pixels " << lo << ".." << hi;
+    }
+    // Nothing was written after the last complete frame but at most its successor's image.
+    std::size_t images = 0;
+    for (const auto& e : fs::directory_iterator(run_dir / io::kFramesDirName / "front")) {
+      images += e.path().filename().string().front() != '.';  // not a temporary file
+    }
+    EXPECT_LE(images, run.frames.size() + 1);
+    EXPECT_GE(images, run.frames.size());
+    // The logs are created, with their headers, before the first frame is taken.
+    const int least = run.frames.empty() ? 0 : 1;
+    EXPECT_GE(CheckWholeLines(run_dir / "decisions.csv", 7), least);
+    EXPECT_GE(CheckWholeLines(run_dir / "commands.csv", 5), least);
+    EXPECT_GE(CheckWholeLines(run_dir / "events.csv", 3), least);
+    with_frames += !run.frames.empty();
+    most_frames = std::max(most_frames, run.frames.size());
+  }
+  // The delays cover the whole life of a run: some kills land before it exists, most after
+  // it has frames.
+  EXPECT_GE(with_frames, kKills / 2);
+  std::cout << fmt::format("{} kills: {} runs with frames (up to {}), {} before run.json existed\n", kKills,
+                           with_frames, most_frames, without_run);
+}
+
+// The disk fills during a run (the file-size limit of a child process: writes fail with
+// EFBIG once a file of the run reaches 8 KiB): the recorder reports it, the robot gets a
+// zero command with the reason and stays stopped while writes fail, nothing crashes, the
+// files hold whole lines, and the run reads back with the frames that were written.
+TEST_F(RecorderTest, DiskFullDuringARunStopsTheRobot) {
+  const fs::path run_dir = dir_ / "full";
+  const otsv::testing::LimitedRun r = otsv::testing::RunWithFileSizeLimit(8 * 1024, [&] {
+    testing::FakeSource source(200.0);
+    source.end_after = 300;
     testing::FakeCapability capability;
-    NullRobotLink link;
+    testing::RecordingLink link;
     Recorder recorder(run_dir, source.Info(), capability.DetailColumns());
     Pipeline pipeline(&source, &capability, &link, &recorder, &DefaultClock(), PipelineOptions());
-    pipeline.Run();
-    _exit(3);  // not reached: nothing ends this run
+    const RunStats stats = pipeline.Run();
+    // The first zero command for the disk, and whether the robot moved before and after it.
+    std::optional<std::int64_t> stop_ns;
+    for (const testing::SentCommand& c : link.sent()) {
+      if (!stop_ns && c.command.stop_reason.rfind("recording failed: ", 0) == 0) stop_ns = c.t_ns;
+    }
+    nlohmann::json j = stats.ToJson();
+    j["moved_before"] = stop_ns && link.MovedBetween(0, *stop_ns);
+    j["moved_after"] = !stop_ns || link.MovedBetween(*stop_ns, std::numeric_limits<std::int64_t>::max());
+    return j.dump();
+  });
+  ASSERT_EQ(r.outcome, otsv::testing::LimitedRun::Outcome::kReturned) << r.message;
+  const nlohmann::json j = nlohmann::json::parse(r.message);
+  EXPECT_TRUE(j["moved_before"].get<bool>());
+  EXPECT_FALSE(j["moved_after"].get<bool>());
+  std::vector<std::string> disk_stops;
+  for (const auto& stop : j["stops"]) {
+    const std::string reason = stop["reason"];
+    if (reason.rfind("recording failed: ", 0) == 0) disk_stops.push_back(reason);
   }
-  // Kill it mid-run, once it has recorded a few dozen frames.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (CountLines(run_dir / io::kFramesCsvName) < 40 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(disk_stops.size(), 1u) << j["stops"].dump();
+  EXPECT_THAT(disk_stops[0], HasSubstr(run_dir.string()));
+  EXPECT_THAT(disk_stops[0], HasSubstr("File too large"));
+  EXPECT_FALSE(j["errors"]["recorder"].empty());
+  // Whole lines only: a line the limit cut is taken back.
+  for (const char* name : {"frames.csv", "decisions.csv", "commands.csv", "events.csv"}) {
+    const std::string text = otsv::testing::ReadAll(run_dir / name);
+    ASSERT_FALSE(text.empty()) << name;
+    EXPECT_EQ(text.back(), '\n') << name;
   }
-  ASSERT_EQ(kill(pid, SIGKILL), 0);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-
   const io::LoggedRun run = io::ReadLoggedRun(run_dir);
-  EXPECT_TRUE(run.cut_short);
-  EXPECT_FALSE(run.info.frame_count.has_value());
-  ASSERT_GE(run.frames.size(), 39u);
-  // Every frame read back is whole: its image loads, its odometry is the source's.
-  for (std::size_t k = 0; k < run.frames.size(); ++k) {
-    EXPECT_NEAR(run.frames[k].odom.x_m, 0.01 * static_cast<double>(k), 1e-9);
-    const cv::Mat image = io::LoadFrameImage(run, k, 0);
-    EXPECT_EQ(image.at<unsigned char>(0, 0), k % 256);
-  }
-  // The decision log is whole lines but for at most a last cut one.
-  std::ifstream in(run_dir / "decisions.csv");
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_GE(CountLines(run_dir / "decisions.csv"), 10);
-  EXPECT_THAT(text.str().substr(0, 30), HasSubstr("t_s,frame,state,v_mps"));
+  EXPECT_FALSE(run.cut_short);
+  EXPECT_EQ(static_cast<std::int64_t>(run.frames.size()), j["frames"]["recorded"].get<std::int64_t>());
+  EXPECT_GT(run.frames.size(), 10u);
+  EXPECT_LT(run.frames.size(), 300u);
 }
 
 }  // namespace

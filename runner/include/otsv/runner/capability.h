@@ -4,6 +4,7 @@
 // one per run; `run follow` and `run doors` add theirs behind the same interface.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,9 +35,13 @@ class PathFollowCapability : public Capability {
   std::string Name() const override { return "replay"; }
   std::vector<std::string> DetailColumns() const override;
   Decision Process(const Frame& frame) override;
+  // Starts the path again from its first segment (a fresh Replayer), for laps.
+  void Restart();
 
  private:
-  pathfollow::Replayer replayer_;
+  const io::TeachDatabase* db_;
+  pathfollow::ReplayOptions options_;
+  std::optional<pathfollow::Replayer> replayer_;
   cv::Mat gray_;
 };
 

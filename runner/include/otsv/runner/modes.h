@@ -27,6 +27,9 @@ struct RunOptions {
   int max_frames = 0;            // simulator: stop after this many frames (0: teach: the
                                  // script's end; replay: eval pathfollow's limit)
   double start_lateral_m = 0.0, start_along_m = 0.0, start_heading_deg = 0.0;  // replay start
+  // Replay in the simulator: follow the path this many times; after each lap the robot
+  // starts again at the start (a fresh session, SimSource::RestartLap). For soak runs.
+  int laps = 1;
   std::vector<std::string> cameras;  // V4L2 devices; two make a stereo pair
   std::string video;
   std::string images;

@@ -13,7 +13,8 @@
 // frame for frame_timeout_s (processing slow or stuck), a source error (a camera gone), the
 // capability asking to stop (the follower lost the path), an exception in processing,
 // non-finite odometry or commands, commands beyond out_of_range_factor times the limits,
-// stale odometry from a link that delivers it, SIGINT/SIGTERM; commands are clamped to the
+// stale odometry from a link that delivers it, the recording failing (disk full: the
+// recorder's write_fault), SIGINT/SIGTERM; commands are clamped to the
 // speed and turn limits. After a stop the robot moves again only on a good decision made
 // from a frame captured after the stop began. Every stop and resume is logged with its
 // reason (events.csv, stats.json).
@@ -64,6 +65,10 @@ struct PipelineOptions {
   // heartbeat (a test stalls the control thread here).
   std::function<void(std::int64_t tick)> control_tick_hook;
   std::ostream* progress = nullptr;  // a status line every few seconds
+  // > 0: every this many seconds a line of figures for the interval just ended goes to the
+  // recorder's stats_intervals.csv (RecorderOptions::interval_stats; soak runs): frames,
+  // drops, stops, latency quantiles and the longest control gap of the interval.
+  double stats_every_s = 0.0;
 
   bool Check(std::string* error) const;
 };
@@ -133,6 +138,12 @@ class Pipeline {
   PipelineOptions options_;
   std::unique_ptr<State> state_;
 };
+
+// The columns of stats_intervals.csv (PipelineOptions::stats_every_s): t_s (the interval's
+// end, since the run started), then for the interval only: frames captured, processed and
+// dropped, stops begun, watchdog trips, latencies counted, latency p50/p95/p99/max (ms),
+// the longest control-thread gap (ms).
+const std::vector<std::string>& IntervalStatsColumns();
 
 // SIGINT and SIGTERM set the returned flag to the signal's number (once installed, for the
 // rest of the process).

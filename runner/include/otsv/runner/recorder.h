@@ -12,6 +12,7 @@
 // bounded queue: a slow disk drops frames from the recording (counted), never stalls the
 // pipeline.
 
+#include <array>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -35,12 +36,14 @@ class LineAppender {
   ~LineAppender();
   LineAppender(const LineAppender&) = delete;
   LineAppender& operator=(const LineAppender&) = delete;
-  // Throws InputError naming the file when the write fails.
+  // Throws WriteError naming the file when the write fails; a part of the line that was
+  // written is taken back (the file stays whole lines).
   void Append(const std::string& line);
 
  private:
   std::filesystem::path path_;
   int fd_ = -1;
+  std::size_t size_ = 0;
 };
 
 // A CSV line from cells (quoted where they hold a comma, quote or newline), with '\n'.
@@ -54,6 +57,8 @@ struct RecorderOptions {
   // ... or, with this, AddFrame waits for room: every frame is recorded, and a slow disk
   // slows the source (for lockstep simulation, where the source has no real rate).
   bool wait_when_full = false;
+  // Also write stats_intervals.csv (otsv/runner/pipeline.h, IntervalStatsColumns()).
+  bool interval_stats = false;
 };
 
 class Recorder {
@@ -69,6 +74,8 @@ class Recorder {
   void AddDecision(const Frame& frame, const Decision& decision);
   void AddCommand(double t_s, const Command& command);
   void AddEvent(double t_s, const std::string& event, const std::string& reason);
+  // A line of stats_intervals.csv (a CsvLine); ignored unless options.interval_stats.
+  void AddIntervalStats(const std::string& line);
 
   // Writes what is queued, closes the logged run (run.json gets frame_count) and stops the
   // thread. Idempotent.
@@ -78,6 +85,11 @@ class Recorder {
   std::int64_t frames_left_out() const;  // queue full, or a frame the writer refused
   // The first few write errors ("frame 12: ..."), for stats.json.
   std::vector<std::string> errors() const;
+  // Non-empty while the disk fails: the first error (WriteError: disk full, file too large,
+  // I/O error) of a file of the run whose writes fail, until a later write to that file
+  // succeeds. The pipeline stops the robot on it. A frame the writer refused for
+  // its content (non-finite odometry) is no disk fault.
+  std::string write_fault() const;
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
@@ -89,7 +101,7 @@ class Recorder {
   std::vector<std::string> detail_columns_;
   RecorderOptions options_;
   std::optional<io::LoggedRunWriter> writer_;
-  std::optional<LineAppender> decisions_, commands_, events_;
+  std::optional<LineAppender> decisions_, commands_, events_, intervals_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::condition_variable room_cv_;
@@ -99,6 +111,12 @@ class Recorder {
   bool closed_ = false;
   std::int64_t written_ = 0, left_out_ = 0;
   std::vector<std::string> errors_;
+  struct WriteFault {
+    std::uint64_t order = 0;  // when it began
+    std::string message;      // empty: none
+  };
+  std::array<WriteFault, 5> write_faults_;  // frames, decisions, commands, events, intervals
+  std::uint64_t fault_count_ = 0;
   std::thread thread_;
 };
 

@@ -43,11 +43,20 @@ class SimSource : public Source {
 
   // Called by SimRobotLink.
   void SetCommand(const Command& command);
+  // Laps (`run replay --laps`): the next Read starts the route again, a fresh session at the
+  // start (its seed one more than the last lap's), its times going on from the last frame's.
+  // Thread-safe. lap() counts the restarts done; lap_start_t_s() is the first frame time of
+  // the current lap.
+  void RestartLap();
+  int lap() const { return lap_.load(); }
+  double lap_start_t_s() const { return lap_start_t_s_.load(); }
   const sim::SimSession& session() const { return *session_; }
   std::int64_t lockstep_timeouts() const { return lockstep_timeouts_.load(); }
 
  private:
   std::unique_ptr<sim::SimSession> session_;
+  sim::Scenario scenario_;  // kept for the laps' fresh sessions
+  sim::SessionOptions session_options_;
   SimSourceOptions options_;
   sim::RobotOptions robot_;
   const Clock* clock_;
@@ -59,6 +68,10 @@ class SimSource : public Source {
   std::int64_t start_ns_ = 0;
   bool teleop_done_ = false;
   std::atomic<std::int64_t> lockstep_timeouts_{0};
+  std::atomic<bool> restart_requested_{false};
+  std::atomic<int> lap_{0};
+  std::atomic<double> lap_start_t_s_{0.0};
+  double t_offset_s_ = 0.0, last_t_s_ = 0.0;
 };
 
 // Sends commands to a SimSource's robot.

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -182,7 +183,7 @@ void WriteTeachDatabase(const std::filesystem::path& path, const TeachDatabase& 
 
 TeachDatabase ReadTeachDatabase(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open teach database");
+  if (!in) throw InputError(path, std::string("cannot open teach database: ") + std::strerror(errno));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t fixed = kMagic.size() + 4 + 8;

@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <memory>
+#include <thread>
 
 namespace otsv::sim {
 namespace {
@@ -127,6 +129,36 @@ TEST(RendererTest, SameSceneGivesByteIdenticalFrames) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(a, cv::NORM_L1), 0.0);  // something was drawn
+}
+
+// A renderer made on one thread, rendered and destroyed on another that then makes and uses
+// a second one, which the first thread destroys at the end (what `run replay --laps` does
+// with its simulator sessions): no thread may be left holding a destroyed context current.
+// Before the renderer released its context after each call, the last step crashed inside
+// OSMesaMakeCurrent.
+TEST(RendererTest, RenderersHandedBetweenThreadsAreDestroyedSafely) {
+  const PinholeCamera cam = PinholeCamera::FromHorizontalFov(64, 48, 60.0);
+  auto make = [] {
+    auto r = std::make_unique<Renderer>(64, 48);
+    const int t = r->AddTexture(Solid(cv::Scalar(40, 160, 220)));
+    r->AddQuad(Rect(-1, -1, 1, 1, 2.0, t));
+    return r;
+  };
+  std::unique_ptr<Renderer> first = make();  // made current on this thread
+  std::unique_ptr<Renderer> second;
+  double drawn_first = 0, drawn_second = 0;
+  std::thread worker([&] {
+    drawn_first = cv::norm(first->Render(Eigen::Isometry3d::Identity(), cam), cv::NORM_L1);
+    first.reset();
+    second = make();
+    drawn_second = cv::norm(second->Render(Eigen::Isometry3d::Identity(), cam), cv::NORM_L1);
+  });
+  worker.join();
+  EXPECT_GT(drawn_first, 0.0);
+  EXPECT_EQ(drawn_second, drawn_first);
+  second.reset();  // on this thread, whose last current context was the first's
+  std::unique_ptr<Renderer> third = make();
+  EXPECT_EQ(cv::norm(third->Render(Eigen::Isometry3d::Identity(), cam), cv::NORM_L1), drawn_first);
 }
 
 TEST(RendererTest, MipmapsAverageAFineTextureFarAway) {

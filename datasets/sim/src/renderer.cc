@@ -26,6 +26,15 @@ std::shared_mutex& ContextLifetimeMutex() {
   static std::shared_mutex m;
   return m;
 }
+
+// Unbinds the calling thread's context when a Renderer method returns: between calls a
+// context is current on no thread. Otherwise a thread kept a context current after another
+// thread destroyed it, and the next OSMesaMakeCurrent on that thread crashed inside libOSMesa
+// (`run replay --laps`: the capture thread replaced the simulator session, the main thread
+// then destroyed the last one).
+struct ReleaseCurrentOnExit {
+  ~ReleaseCurrentOnExit() { OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0); }
+};
 }  // namespace
 
 std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n, double f) {
@@ -48,10 +57,12 @@ Renderer::Renderer(int width_px, int height_px)
     : width_(width_px), height_(height_px), context_(std::make_unique<Context>()) {
   if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
   std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  const ReleaseCurrentOnExit release;
   context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 0, 0, nullptr);
   if (context_->ctx == nullptr) throw std::runtime_error("OSMesa: cannot create a context");
   buffer_.resize(static_cast<std::size_t>(width_) * height_ * 4);
   if (!OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) {
+    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
     OSMesaDestroyContext(context_->ctx);
     throw std::runtime_error("OSMesa: cannot make the context current");
   }
@@ -74,6 +85,7 @@ Renderer::~Renderer() {
     if (!textures_.empty()) {
       glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     }
+    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);  // not current anywhere when destroyed
     OSMesaDestroyContext(context_->ctx);
   }
 }
@@ -89,6 +101,7 @@ int Renderer::AddTexture(const cv::Mat& image) {
     bgr = image.isContinuous() ? image : image.clone();
   }
   std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  const ReleaseCurrentOnExit release;
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   GLuint id = 0;
   glGenTextures(1, &id);
@@ -175,6 +188,7 @@ cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const Pinho
                          double near_m, double far_m) {
   CV_Assert(camera.width_px == width_ && camera.height_px == height_);
   std::shared_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  const ReleaseCurrentOnExit release;
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   if (scene_dirty_) CompileScene();
 

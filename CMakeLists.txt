@@ -18,6 +18,7 @@ option(OTSV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(Dependencies)
 include(OtsvHelpers)
+include(Sanitizers)
 
 # The default data root is ../shared/data next to the repository (README, "Data").
 set(OTSV_DEFAULT_DATA_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")

@@ -1,6 +1,7 @@
 # Small helpers so each area's CMakeLists.txt stays a list of files.
 
 set(OTSV_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+set(OTSV_TEST_TIMEOUT_S 300)
 
 # otsv_add_library(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
 # A static library otsv_<name> whose public headers live under <area>/include.
@@ -19,7 +20,9 @@ function(otsv_add_library name)
 endfunction()
 
 # otsv_add_test(<name> SOURCES ... [DEPS ...])
-# A GoogleTest binary registered test by test with ctest.
+# A GoogleTest binary registered test by test with ctest, each test labelled with the
+# binary's name (`ctest -L io_test`). OTSV_TEST_TIMEOUT_S: each test's limit (the sanitizer
+# builds raise it, cmake/Sanitizers.cmake).
 function(otsv_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -27,5 +30,5 @@ function(otsv_add_test name)
   target_compile_options(${name} PRIVATE ${OTSV_WARNING_FLAGS})
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    PROPERTIES TIMEOUT ${OTSV_TEST_TIMEOUT_S} LABELS ${name} SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()

@@ -18,6 +18,7 @@
 
 #include "fakes.h"
 #include "otsv/runner/pipeline.h"
+#include "sanitizer_slowdown.h"
 
 namespace otsv::runner {
 namespace {
@@ -228,11 +229,20 @@ TEST(PipelineTest, SourceEndEndsTheRunAndEveryFrameIsProcessedAtItsRate) {
   EXPECT_EQ(h.stats.end_reason, "source ended");
   EXPECT_EQ(h.stats.frames_captured, 30);
   EXPECT_EQ(h.stats.frames_processed + h.stats.frames_dropped, 30);
-  EXPECT_EQ(h.stats.frames_dropped, 0);
-  EXPECT_EQ(h.stats.latency_ms.size(), 30u);
+  // Every frame is processed and each decision goes out as its own command. In a sanitizer
+  // build, slowed down several times, processing may skip a frame for a newer one and the
+  // control thread may wake once for two decisions (the newest counts, as designed), so
+  // there only most of them must.
+  if (otsv::testing::kSanitizerSlowdown == 1.0) {
+    EXPECT_EQ(h.stats.frames_dropped, 0);
+    EXPECT_EQ(h.stats.latency_ms.size(), 30u);
+  } else {
+    EXPECT_LE(h.stats.frames_dropped, 15);
+    EXPECT_GE(h.stats.latency_ms.size(), 15u);
+  }
   // The command reflects the newest processed frame.
   EXPECT_EQ(h.capability.last_seq.load(), 29);
-  EXPECT_LT(Quantile(h.stats.latency_ms, 0.5), 50.0);
+  EXPECT_LT(Quantile(h.stats.latency_ms, 0.5), 50.0 * otsv::testing::kSanitizerSlowdown);
 }
 
 TEST(PipelineTest, QuantileInterpolates) {

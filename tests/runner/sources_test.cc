@@ -11,6 +11,7 @@
 #include "otsv/image/image_io.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/runner/source.h"
+#include "sanitizer_slowdown.h"
 #include "test_util.h"
 
 namespace otsv::runner {
@@ -55,7 +56,11 @@ TEST_F(SourceTest, LoggedRunPlaysAtItsRecordedRateOrFast) {
     const double elapsed_s = NsToSeconds(DefaultClock().NowNs() - t0);
     EXPECT_EQ(n, 10);
     if (fast) {
-      EXPECT_LT(elapsed_s, 0.25);
+      // Not paced. (In the sanitizer builds reading each image through OpenImageIO takes
+      // 0.3-0.5 s: no bound there.)
+      if (otsv::testing::kSanitizerSlowdown == 1.0) {
+        EXPECT_LT(elapsed_s, 0.25);
+      }
     } else {
       EXPECT_GE(elapsed_s, 0.29);  // 9 intervals of 1/30 s
     }

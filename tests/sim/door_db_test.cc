@@ -150,8 +150,12 @@ TEST(DoorDbTest, StrongEdgesBesideLabelsAreModelledEdges) {
               Eigen::Vector3d(p + d.frame_width_m * out + d.frame_depth_m * n), Eigen::Vector3d(p - d.recess_m * n)}) {
           if (const auto px = cam.Project(camera_from_world * q)) candidates.push_back(px->x());
         }
-        const Eigen::Vector2d probe = *cam.Project(camera_from_world * p);
-        const int v = static_cast<int>(std::lround(probe.y()));
+        // The probe row must lie in the image: a door cut by the image's top or bottom edge
+        // puts it outside (AddressSanitizer: heap-buffer-overflow reading grey below).
+        const auto probe = cam.Project(camera_from_world * p);
+        if (!probe) continue;
+        const int v = static_cast<int>(std::lround(probe->y()));
+        if (v < 0 || v >= grey.rows) continue;
         const double x = side == 0 ? l.x_l : l.x_r;
         double best = 0, at = 0;
         for (int c = static_cast<int>(std::floor(x - 6)); c <= static_cast<int>(std::ceil(x + 6)); ++c) {

@@ -14,6 +14,7 @@ endif()
 
 option(OTSV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OTSV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(OTSV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(Dependencies)
@@ -25,6 +26,17 @@ set(OTSV_DEFAULT_DATA_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
 if(OTSV_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
+endif()
+
+# libFuzzer needs every library instrumented for coverage, and the fuzzers find memory
+# errors and undefined behaviour only where ASan and UBSan are compiled in.
+if(OTSV_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OTSV_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_subdirectory(core)
@@ -39,4 +51,7 @@ if(OTSV_BUILD_TESTS)
 endif()
 if(OTSV_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(OTSV_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

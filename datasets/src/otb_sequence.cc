@@ -20,7 +20,11 @@ cv::Rect2d FromOneBased(double x, double y, double w, double h) { return {x - 1.
 }  // namespace
 
 std::vector<cv::Rect2d> ReadOtbRects(const std::filesystem::path& path) {
-  const std::vector<std::string> lines = internal::ReadLines(path, "ground-truth file");
+  return ParseOtbRects(internal::ReadText(path, "ground-truth file"), path);
+}
+
+std::vector<cv::Rect2d> ParseOtbRects(std::string_view text, const std::filesystem::path& path) {
+  const std::vector<std::string> lines = internal::SplitLines(text);
   std::size_t last = lines.size();
   while (last > 0 && internal::IsBlank(lines[last - 1])) --last;
 
@@ -79,11 +83,13 @@ OtbSequence ReadOtbSequence(const std::filesystem::path& dir) {
 OtbTrackerResult ReadOtbResultJson(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "result file not found");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open result file");
+  return ParseOtbResultJson(internal::ReadText(path, "result file"), path);
+}
+
+OtbTrackerResult ParseOtbResultJson(std::string_view text, const std::filesystem::path& path) {
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
+    doc = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, std::string("malformed JSON: ") + e.what());
   }

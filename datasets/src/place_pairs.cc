@@ -64,7 +64,13 @@ bool PlacePairOptions::Check(std::string* /*error*/) const { return true; }
 PlacePairSet ReadGriefPairsCsv(const std::filesystem::path& csv_path,
                                const PlacePairOptions& options) {
   CheckOptions(options);
-  const std::vector<std::string> lines = internal::ReadLines(csv_path, "pairs file");
+  return ParseGriefPairsCsv(internal::ReadText(csv_path, "pairs file"), csv_path, options);
+}
+
+PlacePairSet ParseGriefPairsCsv(std::string_view text, const std::filesystem::path& csv_path,
+                                const PlacePairOptions& options) {
+  CheckOptions(options);
+  const std::vector<std::string> lines = internal::SplitLines(text);
   std::size_t i = 0;
   while (i < lines.size() && internal::IsBlank(lines[i])) ++i;
   if (i == lines.size()) throw InputError(csv_path, "empty pairs file");
@@ -115,8 +121,15 @@ PlacePairSet ReadGriefPairsCsv(const std::filesystem::path& csv_path,
 
 PlacePairSet ReadGriefMonthly(const std::filesystem::path& dir, const PlacePairOptions& options) {
   CheckOptions(options);
+  return ParseGriefMonthly(
+      internal::ReadText(dir / "ground_truth" / "angles.txt", "offsets file"), dir, options);
+}
+
+PlacePairSet ParseGriefMonthly(std::string_view angles_text, const std::filesystem::path& dir,
+                               const PlacePairOptions& options) {
+  CheckOptions(options);
   const std::filesystem::path angles_path = dir / "ground_truth" / "angles.txt";
-  const std::vector<std::string> lines = internal::ReadLines(angles_path, "offsets file");
+  const std::vector<std::string> lines = internal::SplitLines(angles_text);
 
   // offsets[place][month], both 0-based here. Every error in this table is fatal: its
   // shape and its month-01 column are what tell that the file is offsets against month 01.

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <system_error>
 
 #include "otsv/base/error.h"
@@ -22,21 +23,34 @@ std::string_view Trim(std::string_view s) {
 
 }  // namespace
 
-std::vector<std::string> ReadLines(const std::filesystem::path& path, std::string_view what) {
+std::string ReadText(const std::filesystem::path& path, std::string_view what) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(path, std::string(what) + " not found");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open " + std::string(what));
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(path, "read error in " + std::string(what));
+  return text;
+}
+
+std::vector<std::string> SplitLines(std::string_view text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.emplace_back(line);
+    start = end + 1;
+  }
   return lines;
+}
+
+std::vector<std::string> ReadLines(const std::filesystem::path& path, std::string_view what) {
+  return SplitLines(ReadText(path, what));
 }
 
 bool IsBlank(std::string_view line) { return Trim(line).empty(); }

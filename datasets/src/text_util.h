@@ -17,6 +17,13 @@ namespace otsv::datasets::internal {
 // naming the file when it cannot be read; `what` says what the file is ("label file").
 std::vector<std::string> ReadLines(const std::filesystem::path& path, std::string_view what);
 
+// The whole file as bytes; throws like ReadLines.
+std::string ReadText(const std::filesystem::path& path, std::string_view what);
+
+// `text` split as ReadLines splits a file: at '\n', each line without a trailing '\r', no
+// empty line after a final '\n'.
+std::vector<std::string> SplitLines(std::string_view text);
+
 // True for a line of only spaces and tabs.
 bool IsBlank(std::string_view line);
 

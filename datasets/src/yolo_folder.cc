@@ -80,16 +80,25 @@ bool IsDoorClass(const YoloFolderOptions& options, int class_id) {
 // Fills item.boxes / item.other_boxes from the label file; throws on the first bad line.
 void ReadLabelFile(const std::filesystem::path& file, const YoloFolderOptions& options,
                    YoloItem* item) {
-  const std::vector<std::string> lines = internal::ReadLines(file, "label file");
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    if (internal::IsBlank(lines[i])) continue;
-    const YoloBox box =
-        ParseLine(file, i + 1, internal::SplitWhitespace(lines[i]), options.coordinate_tolerance);
+  for (const YoloBox& box : ParseYoloLabels(internal::ReadText(file, "label file"), file,
+                                            options.coordinate_tolerance)) {
     (IsDoorClass(options, box.class_id) ? item->boxes : item->other_boxes).push_back(box);
   }
 }
 
 }  // namespace
+
+std::vector<YoloBox> ParseYoloLabels(std::string_view text, const std::filesystem::path& file,
+                                     double coordinate_tolerance) {
+  const std::vector<std::string> lines = internal::SplitLines(text);
+  std::vector<YoloBox> boxes;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (internal::IsBlank(lines[i])) continue;
+    boxes.push_back(
+        ParseLine(file, i + 1, internal::SplitWhitespace(lines[i]), coordinate_tolerance));
+  }
+  return boxes;
+}
 
 cv::Rect2d ToPixelRect(const YoloBox& box, cv::Size image_size) {
   const double w = image_size.width;

@@ -301,7 +301,12 @@ RunInfo ReadRunJson(const fs::path& path) {
                                ? "not a regular file"
                                : "not found: the folder holds no logged run (no run.json)");
   }
-  const std::string text = ReadFileText(path);
+  return ParseRunJson(ReadFileText(path), path);
+}
+
+}  // namespace
+
+RunInfo ParseRunJson(const std::string& text, const fs::path& path) {
   Json root;
   try {
     root = Json::parse(text);
@@ -366,6 +371,8 @@ RunInfo ReadRunJson(const fs::path& path) {
   if (!info.Check(&why)) throw InputError(path, why);
   return info;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------
 // frames.csv: one line per frame
@@ -890,16 +897,21 @@ void LoggedRunWriter::Close() {
 // Reader
 
 LoggedRun ReadLoggedRun(const fs::path& dir, const ReadLoggedRunOptions& options) {
-  LoggedRun run;
-  run.dir = dir;
-  run.info = ReadRunJson(dir / kRunJsonName);
-
+  const RunInfo info = ReadRunJson(dir / kRunJsonName);
   const fs::path csv = dir / kFramesCsvName;
   std::error_code ec;
   if (!fs::is_regular_file(csv, ec)) {
     throw InputError(csv, fs::exists(csv, ec) ? "not a regular file" : "not found");
   }
-  const std::string text = ReadFileText(csv);
+  return ParseLoggedRun(dir, info, ReadFileText(csv), options);
+}
+
+LoggedRun ParseLoggedRun(const fs::path& dir, const RunInfo& info, const std::string& text,
+                         const ReadLoggedRunOptions& options) {
+  LoggedRun run;
+  run.dir = dir;
+  run.info = info;
+  const fs::path csv = dir / kFramesCsvName;
   if (text.empty()) throw InputError(csv, "empty: expected the header line");
 
   const std::vector<std::string> columns = FramesCsvColumns(run.info);

@@ -184,6 +184,11 @@ TeachDatabase ReadTeachDatabase(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open teach database");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path, "read error in teach database");
+  return ParseTeachDatabase(bytes, path);
+}
+
+TeachDatabase ParseTeachDatabase(std::string_view bytes, const std::filesystem::path& path) {
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t fixed = kMagic.size() + 4 + 8;
   if (bytes.size() < kMagic.size() || std::string_view(bytes).substr(0, kMagic.size()) != kMagic) {
@@ -200,7 +205,7 @@ TeachDatabase ReadTeachDatabase(const std::filesystem::path& path) {
   if (n > bytes.size() - fixed - 4) throw InputError(path, "truncated teach database (header cut off)");
   Json header;
   try {
-    header = Json::parse(bytes.substr(fixed, n));
+    header = Json::parse(bytes.substr(fixed, static_cast<std::size_t>(n)));
   } catch (const Json::parse_error& e) {
     throw InputError(path, std::string("header: malformed JSON: ") + e.what());
   }

@@ -241,6 +241,14 @@ struct LoggedRun {
 // differs from the number of complete lines.
 LoggedRun ReadLoggedRun(const std::filesystem::path& dir, const ReadLoggedRunOptions& options = {});
 
+// The two halves of ReadLoggedRun, from text already read: run.json's text (`path` names
+// it in errors), and frames.csv's text checked against `info` as the run in `dir` (image
+// files are looked up there when options.check_image_files). Same errors as ReadLoggedRun.
+RunInfo ParseRunJson(const std::string& text, const std::filesystem::path& path);
+LoggedRun ParseLoggedRun(const std::filesystem::path& dir, const RunInfo& info,
+                         const std::string& frames_csv_text,
+                         const ReadLoggedRunOptions& options = {});
+
 // The absolute path of frame `frame_index`'s image from camera `camera_index`.
 // Throws std::out_of_range for an index outside the run.
 std::filesystem::path FrameImagePath(const LoggedRun& run, std::size_t frame_index,

@@ -33,6 +33,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace otsv::io {
@@ -84,5 +85,7 @@ void WriteTeachDatabase(const std::filesystem::path& path, const TeachDatabase& 
 
 // Reads and checks a database; throws InputError naming the file and the fault.
 TeachDatabase ReadTeachDatabase(const std::filesystem::path& path);
+// The same from the file's bytes; `path` names it in errors.
+TeachDatabase ParseTeachDatabase(std::string_view bytes, const std::filesystem::path& path);
 
 }  // namespace otsv::io

@@ -22,12 +22,15 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace otsv::datasets {
 
 // Boxes of a groundtruth_rect.txt, converted to 0-based as described above.
 std::vector<cv::Rect2d> ReadOtbRects(const std::filesystem::path& path);
+// The same from the file's text; `path` names it in errors.
+std::vector<cv::Rect2d> ParseOtbRects(std::string_view text, const std::filesystem::path& path);
 
 struct OtbSequence {
   std::string name;  // the folder name, e.g. "Couple"
@@ -58,5 +61,7 @@ struct OtbTrackerResult {
 // resType other than "rect", more than one run in the file (TRE/SRE results), or a box
 // count that differs from endFrame - startFrame + 1 (the entry index is in the message).
 OtbTrackerResult ReadOtbResultJson(const std::filesystem::path& path);
+// The same from the file's text; `path` names it in errors.
+OtbTrackerResult ParseOtbResultJson(std::string_view text, const std::filesystem::path& path);
 
 }  // namespace otsv::datasets

@@ -40,6 +40,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace otsv::datasets {
@@ -79,6 +80,13 @@ PlacePairSet ReadGriefPairsCsv(const std::filesystem::path& csv_path,
 // Throws as ReadGriefPairsCsv does.
 PlacePairSet ReadGriefMonthly(const std::filesystem::path& dir,
                               const PlacePairOptions& options = {});
+
+// The same from the text of the file (pairs.csv, or ground_truth/angles.txt under `dir`).
+// The images are still looked up on disk, relative to csv_path's folder or dir/images.
+PlacePairSet ParseGriefPairsCsv(std::string_view text, const std::filesystem::path& csv_path,
+                                const PlacePairOptions& options = {});
+PlacePairSet ParseGriefMonthly(std::string_view angles_text, const std::filesystem::path& dir,
+                               const PlacePairOptions& options = {});
 
 // Either layout, told apart by what `dir` holds: pairs.csv, else ground_truth/angles.txt.
 // Throws InputError naming `dir` when it holds neither, else as the reader it picks.

@@ -34,6 +34,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace otsv::datasets {
@@ -48,6 +49,11 @@ struct YoloBox {
   double height = 0.0;
   std::size_t line = 0;  // 1-based line in the label file, for messages
 };
+
+// The boxes of one label file's text, every class, in file order; `file` names it in
+// errors. Throws InputError("FILE:LINE: why") on the first bad line (rules above).
+std::vector<YoloBox> ParseYoloLabels(std::string_view text, const std::filesystem::path& file,
+                                     double coordinate_tolerance = 1e-6);
 
 // The box in pixels of an image of `image_size`: top-left corner and size, with the
 // image's top-left pixel corner at (0, 0) (so a box of width 1 covers x in [0, W)).

@@ -106,7 +106,7 @@ Summary ReadSummary(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for "1e999"
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   Summary s;

@@ -73,7 +73,7 @@ Baselines ReadBaselines(const fs::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for "1e999"
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("results") || !j["results"].is_object()) {

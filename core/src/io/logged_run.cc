@@ -314,6 +314,9 @@ RunInfo ParseRunJson(const std::string& text, const fs::path& path) {
     // e.byte is 1-based, the byte at which parsing stopped.
     throw InputError(path, LineOfByte(text, e.byte > 0 ? e.byte - 1 : 0),
                      std::string("malformed JSON: ") + e.what());
+  } catch (const Json::exception& e) {
+    // out_of_range: a number too large for a double ("1e999"); it has no byte offset.
+    throw InputError(path, std::string("malformed JSON: ") + e.what());
   }
 
   JsonObject o(root, "", path);
@@ -696,7 +699,7 @@ bool RunInfo::Check(std::string* error) const {
     if (!Json::parse(robot_json).is_object()) {
       return SetError(error, "robot must be a JSON object");
     }
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     return SetError(error, std::string("robot is not valid JSON: ") + e.what());
   }
   if (geodetic_origin) {

@@ -206,7 +206,7 @@ TeachDatabase ParseTeachDatabase(std::string_view bytes, const std::filesystem::
   Json header;
   try {
     header = Json::parse(bytes.substr(fixed, static_cast<std::size_t>(n)));
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range for "1e999"
     throw InputError(path, std::string("header: malformed JSON: ") + e.what());
   }
   HeaderReader h(path);

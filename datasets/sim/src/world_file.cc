@@ -513,7 +513,8 @@ void ParseGeodeticOrigin(const Parser& p, const Json& j, World* world) {
 Json ParseJson(const std::string& text, const std::filesystem::path& source) {
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
+    // parse_error, or out_of_range for a number too large for a double ("1e999").
     throw InputError(source, std::string("not valid JSON: ") + e.what());
   }
 }

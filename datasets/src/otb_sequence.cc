@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <system_error>
 
@@ -112,8 +114,17 @@ OtbTrackerResult ParseOtbResultJson(std::string_view text, const std::filesystem
     };
     result.tracker = require("tracker").get<std::string>();
     result.sequence = require("seqName").get<std::string>();
-    result.start_frame = require("startFrame").get<int>();
-    result.end_frame = require("endFrame").get<int>();
+    // An integer in int's range: get<int>() of 1e30 would be undefined behaviour.
+    const auto frame = [&](const char* key) {
+      const nlohmann::json& v = require(key);
+      if (!v.is_number_integer() || v.get<std::int64_t>() < INT_MIN ||
+          v.get<std::int64_t>() > INT_MAX || (v.is_number_unsigned() && v.get<std::uint64_t>() > INT_MAX)) {
+        throw InputError(path, fmt::format("field '{}' = {} is not a frame number", key, v.dump()));
+      }
+      return static_cast<int>(v.get<std::int64_t>());
+    };
+    result.start_frame = frame("startFrame");
+    result.end_frame = frame("endFrame");
     if (!require("fps").is_number()) throw InputError(path, "field 'fps' is not a number");
     result.fps = doc.at("fps").get<double>();
     if (doc.contains("resType") && doc.at("resType") != "rect") {

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <fstream>
 #include <limits>
 
@@ -84,6 +85,24 @@ TEST_F(TeachDbTest, DamagedFilesFailWithAClearError) {
   EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(write("x.db", "hello")); }).find("not a teach database"),
             std::string::npos);
   EXPECT_NE(otsv::testing::InputErrorOf([&] { ReadTeachDatabase(dir_ / "missing.db"); }).find("cannot open"), std::string::npos);
+}
+
+// 2^32 + 32 used to be cast to int first and read as 32 (found while fuzzing the reader).
+TEST_F(TeachDbTest, ImageSizeBeyondIntIsRefusedNotWrappedAround) {
+  WriteTeachDatabase(dir_ / "teach.db", SmallDatabase());
+  const std::string bytes = otsv::testing::ReadAll(dir_ / "teach.db");
+  const std::size_t fixed = 10 + 4 + 8;  // magic, version, header length
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= std::uint64_t(static_cast<unsigned char>(bytes[14 + i])) << (8 * i);
+  std::string header = bytes.substr(fixed, n);
+  const std::string key = "\"width_px\":32";
+  ASSERT_NE(header.find(key), std::string::npos) << header;
+  header.replace(header.find(key), key.size(), "\"width_px\":4294967328");
+  std::string patched = bytes.substr(0, 14);
+  for (int i = 0; i < 8; ++i) patched.push_back(static_cast<char>((header.size() >> (8 * i)) & 0xFF));
+  patched += header + bytes.substr(fixed + n);
+  EXPECT_NE(otsv::testing::InputErrorOf([&] { ParseTeachDatabase(patched, "wide.db"); }).find("16..8192"),
+            std::string::npos);
 }
 
 TEST_F(TeachDbTest, InvalidDatabaseIsNotWrittenAndThePreviousFileSurvives) {

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -75,7 +76,7 @@ DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::pat
   if (!j.contains("format") || j["format"] != kFormat) {
     throw InputError(path, std::string("format: not an ") + kFormat + " file");
   }
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kVersion) {
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<std::int64_t>() != kVersion) {
     throw InputError(path, "version: only version " + std::to_string(kVersion) + " is supported");
   }
   for (const char* field : {"cues", "weights", "calibration", "threshold"}) {

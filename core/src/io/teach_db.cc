@@ -211,16 +211,19 @@ TeachDatabase ParseTeachDatabase(std::string_view bytes, const std::filesystem::
   }
   HeaderReader h(path);
   TeachDatabase db;
-  db.width_px = static_cast<int>(h.Integer(header, "", "width_px"));
-  db.height_px = static_cast<int>(h.Integer(header, "", "height_px"));
+  // Checked before the cast to int, which would turn 2^32 + 16 into an accepted 16.
+  const std::int64_t width_px = h.Integer(header, "", "width_px");
+  const std::int64_t height_px = h.Integer(header, "", "height_px");
+  if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192) {
+    h.Fail("width_px", "image size must be 16..8192 px");
+  }
+  db.width_px = static_cast<int>(width_px);
+  db.height_px = static_cast<int>(height_px);
   db.cx_px = h.Number(header, "", "cx_px");
   db.cy_px = h.Number(header, "", "cy_px");
   db.rate_hz = h.Number(header, "", "rate_hz");
   db.camera = h.String(header, "", "camera");
   db.source_run = h.String(header, "", "source_run");
-  if (db.width_px < 16 || db.height_px < 16 || db.width_px > 8192 || db.height_px > 8192) {
-    h.Fail("width_px", "image size must be 16..8192 px");
-  }
   const Json& segments = h.Array(header, "", "segments");
   const std::size_t image_bytes = static_cast<std::size_t>(db.width_px) * db.height_px;
   const std::size_t expected = fixed + n + segments.size() * image_bytes + 4;

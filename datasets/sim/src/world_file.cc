@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -123,7 +124,11 @@ class Parser {
     if (!obj.contains(key)) return;
     const Json& v = obj[key];
     if (!v.is_number_integer()) Fail(Join(path, key), "an integer expected");
-    *out = v.get<int>();
+    if ((v.is_number_unsigned() && v.get<std::uint64_t>() > INT_MAX) || v.get<std::int64_t>() < INT_MIN ||
+        v.get<std::int64_t>() > INT_MAX) {
+      Fail(Join(path, key), "integer out of range");
+    }
+    *out = static_cast<int>(v.get<std::int64_t>());
   }
   void Opt(const Json& obj, const std::string& path, const char* key, std::string* out) const {
     if (obj.contains(key)) *out = String(obj[key], Join(path, key));
@@ -191,8 +196,9 @@ void ParseTextures(const Parser& p, const Json& textures, std::uint32_t seed, Wo
     t.kind = *kind;
     if (spec.contains("size_px")) {
       const double size = p.Number(spec["size_px"], path + ".size_px");
-      const int s = static_cast<int>(size);
-      if (s != size || s < 64 || s > 1024 || (s & (s - 1)) != 0) {
+      // Range first: casting 1e30 to int is undefined behaviour.
+      const int s = size >= 64 && size <= 1024 ? static_cast<int>(size) : 0;
+      if (s != size || (s & (s - 1)) != 0) {
         p.Fail(path + ".size_px", "a power of two 64..1024 expected");
       }
       t.size_px = s;

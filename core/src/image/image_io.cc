@@ -85,14 +85,8 @@ std::filesystem::path TempPathFor(const std::filesystem::path& path) {
   return path.parent_path() / name;
 }
 
-}  // namespace
-
-cv::Mat ReadImage(const std::filesystem::path& path, ColorMode mode) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(
-        path, std::filesystem::exists(path, ec) ? "not a regular file" : "image file not found");
-  }
+// ReadImage after its file checks: every OIIO call, which may also throw.
+cv::Mat ReadWithOiio(const std::filesystem::path& path, ColorMode mode) {
   std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path.string());
   if (!in) throw InputError(path, "cannot read image: " + TakeGlobalError());
 
@@ -121,6 +115,25 @@ cv::Mat ReadImage(const std::filesystem::path& path, ColorMode mode) {
   }
   in->close();
   return ToMat(samples, width, height, channels, mode);
+}
+
+}  // namespace
+
+cv::Mat ReadImage(const std::filesystem::path& path, ColorMode mode) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(
+        path, std::filesystem::exists(path, ec) ? "not a regular file" : "image file not found");
+  }
+  try {
+    return ReadWithOiio(path, mode);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OIIO 2.4 lets some exceptions out of a corrupt file: a GIF header claiming a huge
+    // size makes GIFInput::open throw std::length_error (found by fuzzing).
+    throw InputError(path, std::string("cannot read image: ") + e.what());
+  }
 }
 
 cv::Mat ReadImageOfSize(const std::filesystem::path& path, cv::Size expected, ColorMode mode) {

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <system_error>
 
@@ -20,7 +22,11 @@ cv::Rect2d FromOneBased(double x, double y, double w, double h) { return {x - 1.
 }  // namespace
 
 std::vector<cv::Rect2d> ReadOtbRects(const std::filesystem::path& path) {
-  const std::vector<std::string> lines = internal::ReadLines(path, "ground-truth file");
+  return ParseOtbRects(internal::ReadText(path, "ground-truth file"), path);
+}
+
+std::vector<cv::Rect2d> ParseOtbRects(std::string_view text, const std::filesystem::path& path) {
+  const std::vector<std::string> lines = internal::SplitLines(text);
   std::size_t last = lines.size();
   while (last > 0 && internal::IsBlank(lines[last - 1])) --last;
 
@@ -79,11 +85,13 @@ OtbSequence ReadOtbSequence(const std::filesystem::path& dir) {
 OtbTrackerResult ReadOtbResultJson(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "result file not found");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open result file");
+  return ParseOtbResultJson(internal::ReadText(path, "result file"), path);
+}
+
+OtbTrackerResult ParseOtbResultJson(std::string_view text, const std::filesystem::path& path) {
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
+    doc = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, std::string("malformed JSON: ") + e.what());
   }
@@ -106,8 +114,17 @@ OtbTrackerResult ReadOtbResultJson(const std::filesystem::path& path) {
     };
     result.tracker = require("tracker").get<std::string>();
     result.sequence = require("seqName").get<std::string>();
-    result.start_frame = require("startFrame").get<int>();
-    result.end_frame = require("endFrame").get<int>();
+    // An integer in int's range: get<int>() of 1e30 would be undefined behaviour.
+    const auto frame = [&](const char* key) {
+      const nlohmann::json& v = require(key);
+      if (!v.is_number_integer() || v.get<std::int64_t>() < INT_MIN ||
+          v.get<std::int64_t>() > INT_MAX || (v.is_number_unsigned() && v.get<std::uint64_t>() > INT_MAX)) {
+        throw InputError(path, fmt::format("field '{}' = {} is not a frame number", key, v.dump()));
+      }
+      return static_cast<int>(v.get<std::int64_t>());
+    };
+    result.start_frame = frame("startFrame");
+    result.end_frame = frame("endFrame");
     if (!require("fps").is_number()) throw InputError(path, "field 'fps' is not a number");
     result.fps = doc.at("fps").get<double>();
     if (doc.contains("resType") && doc.at("resType") != "rect") {

@@ -301,7 +301,12 @@ RunInfo ReadRunJson(const fs::path& path) {
                                ? "not a regular file"
                                : "not found: the folder holds no logged run (no run.json)");
   }
-  const std::string text = ReadFileText(path);
+  return ParseRunJson(ReadFileText(path), path);
+}
+
+}  // namespace
+
+RunInfo ParseRunJson(const std::string& text, const fs::path& path) {
   Json root;
   try {
     root = Json::parse(text);
@@ -309,6 +314,9 @@ RunInfo ReadRunJson(const fs::path& path) {
     // e.byte is 1-based, the byte at which parsing stopped.
     throw InputError(path, LineOfByte(text, e.byte > 0 ? e.byte - 1 : 0),
                      std::string("malformed JSON: ") + e.what());
+  } catch (const Json::exception& e) {
+    // out_of_range: a number too large for a double ("1e999"); it has no byte offset.
+    throw InputError(path, std::string("malformed JSON: ") + e.what());
   }
 
   JsonObject o(root, "", path);
@@ -366,6 +374,8 @@ RunInfo ReadRunJson(const fs::path& path) {
   if (!info.Check(&why)) throw InputError(path, why);
   return info;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------
 // frames.csv: one line per frame
@@ -689,7 +699,7 @@ bool RunInfo::Check(std::string* error) const {
     if (!Json::parse(robot_json).is_object()) {
       return SetError(error, "robot must be a JSON object");
     }
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     return SetError(error, std::string("robot is not valid JSON: ") + e.what());
   }
   if (geodetic_origin) {
@@ -890,16 +900,21 @@ void LoggedRunWriter::Close() {
 // Reader
 
 LoggedRun ReadLoggedRun(const fs::path& dir, const ReadLoggedRunOptions& options) {
-  LoggedRun run;
-  run.dir = dir;
-  run.info = ReadRunJson(dir / kRunJsonName);
-
+  const RunInfo info = ReadRunJson(dir / kRunJsonName);
   const fs::path csv = dir / kFramesCsvName;
   std::error_code ec;
   if (!fs::is_regular_file(csv, ec)) {
     throw InputError(csv, fs::exists(csv, ec) ? "not a regular file" : "not found");
   }
-  const std::string text = ReadFileText(csv);
+  return ParseLoggedRun(dir, info, ReadFileText(csv), options);
+}
+
+LoggedRun ParseLoggedRun(const fs::path& dir, const RunInfo& info, const std::string& text,
+                         const ReadLoggedRunOptions& options) {
+  LoggedRun run;
+  run.dir = dir;
+  run.info = info;
+  const fs::path csv = dir / kFramesCsvName;
   if (text.empty()) throw InputError(csv, "empty: expected the header line");
 
   const std::vector<std::string> columns = FramesCsvColumns(run.info);

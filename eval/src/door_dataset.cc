@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -112,11 +113,31 @@ DoorDataset ReadSimulatorDb(const fs::path& root, const DoorDatasetOptions& o) {
   DoorDataset ds;
   ds.root = root;
   ds.simulator = true;
-  std::ifstream in(root / "db.json");
-  const auto j = nlohmann::json::parse(in);
-  const int width = j.value("width_px", 0), height = j.value("height_px", 0);
-  if (width <= 0 || height <= 0) throw InputError(root / "db.json", "width_px, height_px: missing or not positive");
-  ds.camera_height_m = j.value("camera_height_m", 0.30);
+  const fs::path db_json = root / "db.json";
+  std::ifstream in(db_json);
+  if (!in) throw InputError(db_json, "cannot open");
+  int width = 0, height = 0;
+  try {
+    const auto j = nlohmann::json::parse(in);
+    // Integers checked before the cast (a string, 1e30 or 2^32 + 16 would throw, be undefined
+    // behaviour or wrap round).
+    auto size = [&](const char* key) {
+      const auto it = j.find(key);
+      if (it == j.end() || !it->is_number_integer() || it->get<std::int64_t>() <= 0 || it->get<std::int64_t>() > 100000) {
+        throw InputError(db_json, std::string(key) + ": missing, not an integer, or not in 1..100000");
+      }
+      return static_cast<int>(it->get<std::int64_t>());
+    };
+    width = size("width_px");
+    height = size("height_px");
+    const auto h = j.find("camera_height_m");
+    if (h != j.end() && (!h->is_number() || !(h->get<double>() > 0))) {
+      throw InputError(db_json, "camera_height_m: not a positive number");
+    }
+    ds.camera_height_m = h != j.end() ? h->get<double>() : 0.30;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(db_json, std::string("not a door database header: ") + e.what());
+  }
   if (!fs::is_directory(root / "images")) throw InputError(root / "images", "missing images folder");
   std::vector<fs::path> images;
   for (const auto& e : fs::directory_iterator(root / "images")) {

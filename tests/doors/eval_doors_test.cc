@@ -1,4 +1,5 @@
 #include "otsv/eval/doors.h"
+#include "otsv/eval/door_dataset.h"
 #include "otsv/eval/doors_corridor.h"
 
 #include <gtest/gtest.h>
@@ -138,6 +139,22 @@ TEST_F(EvalDoorsTest, CorridorDriveCountsTheDoorsPassedAndFound) {
   bad.scenario = "lab";
   EXPECT_EQ(InputErrorOf([&] { RunDoorCorridorEval(bad, dir_ / "bad"); }),
             "eval doors --sim: --sim: only corridor_doors has the doors' truth");
+}
+
+// The simulator database's header: sizes that are not integers in range are one clear
+// error naming db.json (a string width escaped as nlohmann's type_error; 1e30 would have
+// been cast to int).
+TEST_F(EvalDoorsTest, SimulatorDatabaseHeaderWithBadSizesIsAnInputError) {
+  const fs::path db = dir_ / "db";
+  fs::create_directories(db / "images");
+  for (const std::string width : {"\"320\"", "1e30", "4294967312", "-5"}) {
+    std::ofstream(db / "db.json") << R"({"format": "otsv-door-db", "width_px": )" << width << R"(, "height_px": 240})";
+    EXPECT_EQ(InputErrorOf([&] { ReadDoorDataset(db); }),
+              (db / "db.json").string() + ": width_px: missing, not an integer, or not in 1..100000")
+        << width;
+  }
+  std::ofstream(db / "db.json") << R"({"format": "otsv-door-db", "width_px": 320, "height_px": 240, "camera_height_m": "x"})";
+  EXPECT_EQ(InputErrorOf([&] { ReadDoorDataset(db); }), (db / "db.json").string() + ": camera_height_m: not a positive number");
 }
 
 }  // namespace

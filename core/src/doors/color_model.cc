@@ -20,6 +20,35 @@ double Untextured(const DoorScene& s, const DoorHypothesis& h) {
   return ComputeCues(s, h)[static_cast<std::size_t>(Cue::kTexture)];
 }
 
+// The regions between door-candidate lines (LinePairHypotheses), and those between the
+// image's left and right borders and the nearest line (ours: with only a door's two lines in
+// view, the wall lies outside them), each border region as tall as its line.
+std::vector<DoorHypothesis> CandidateRegions(const DoorScene& s, double min_width_px) {
+  LinePairOptions lp;
+  lp.min_width_px = min_width_px;
+  std::vector<DoorHypothesis> out = LinePairHypotheses(s, lp);
+  if (s.candidates.empty()) return out;
+  const auto [first, last] = std::minmax_element(s.candidates.begin(), s.candidates.end(),
+                                                 [](const LineSegment& a, const LineSegment& b) { return a.MeanX() < b.MeanX(); });
+  if (first->MeanX() - 1.0 >= min_width_px) {
+    DoorHypothesis d;
+    d.x_l = 1.0;
+    d.x_r = first->MeanX();
+    d.y_lt = d.y_rt = first->TopY();
+    d.y_lb = d.y_rb = first->BottomY();
+    out.push_back(d);
+  }
+  if (s.width - 2.0 - last->MeanX() >= min_width_px) {
+    DoorHypothesis d;
+    d.x_l = last->MeanX();
+    d.x_r = s.width - 2.0;
+    d.y_lt = d.y_rt = last->TopY();
+    d.y_lb = d.y_rb = last->BottomY();
+    out.push_back(d);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool ColorModelOptions::Check(std::string* error) const {
@@ -48,35 +77,6 @@ void ColorModelBuilder::AddDoor(const DoorScene& s, const DoorHypothesis& h) {
   const ColorHistogram c = DoorColorHistogram(s, h);
   for (std::size_t i = 0; i < c.size(); ++i) door_sum_[i] += c[i];
   ++door_n_;
-}
-
-// The regions between door-candidate lines (LinePairHypotheses), and those between the
-// image's left and right borders and the nearest line (ours: with only a door's two lines in
-// view, the wall lies outside them), each border region as tall as its line.
-static std::vector<DoorHypothesis> CandidateRegions(const DoorScene& s, double min_width_px) {
-  LinePairOptions lp;
-  lp.min_width_px = min_width_px;
-  std::vector<DoorHypothesis> out = LinePairHypotheses(s, lp);
-  if (s.candidates.empty()) return out;
-  const auto [first, last] = std::minmax_element(s.candidates.begin(), s.candidates.end(),
-                                                 [](const LineSegment& a, const LineSegment& b) { return a.MeanX() < b.MeanX(); });
-  if (first->MeanX() - 1.0 >= min_width_px) {
-    DoorHypothesis d;
-    d.x_l = 1.0;
-    d.x_r = first->MeanX();
-    d.y_lt = d.y_rt = first->TopY();
-    d.y_lb = d.y_rb = first->BottomY();
-    out.push_back(d);
-  }
-  if (s.width - 2.0 - last->MeanX() >= min_width_px) {
-    DoorHypothesis d;
-    d.x_l = last->MeanX();
-    d.x_r = s.width - 2.0;
-    d.y_lt = d.y_rt = last->TopY();
-    d.y_lb = d.y_rb = last->BottomY();
-    out.push_back(d);
-  }
-  return out;
 }
 
 void ColorModelBuilder::AddFrame(const DoorScene& s) {

@@ -143,12 +143,10 @@ Decision DoorsCapability::Process(const Frame& frame) {
     for (const doors::TrackedDoor& t : trackers_[c].Update(scene, found)) {
       if (!t.tracked) continue;
       ++tracked;
-      auto it = std::find_if(seen_.begin(), seen_.end(),
-                             [&](const SeenDoor& s) { return s.camera == static_cast<int>(c) && s.id == t.id; });
-      if (it == seen_.end()) {
-        seen_.push_back({static_cast<int>(c), t.id, frame.seq, frame.seq, frame.t_s, frame.t_s});
-        it = seen_.end() - 1;
-      }
+      // Each door's row, found by (camera, track id): a long drive tracks hundreds of doors.
+      const auto [slot, added] = seen_index_.try_emplace({static_cast<int>(c), t.id}, seen_.size());
+      if (added) seen_.push_back({static_cast<int>(c), t.id, frame.seq, frame.seq, frame.t_s, frame.t_s});
+      SeenDoor* it = &seen_[slot->second];
       it->last_seq = frame.seq;
       it->last_t_s = frame.t_s;
       it->detections = t.detections;

@@ -3,6 +3,7 @@
 // Capabilities: frame in, Decision out; pure core code underneath, no I/O. The runner holds
 // one per run; `run follow` and `run doors` add theirs behind the same interface.
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -130,6 +131,7 @@ class DoorsCapability : public Capability {
   DoorsCapabilityOptions options_;
   std::vector<doors::DoorTracker> trackers_;
   std::vector<SeenDoor> seen_;
+  std::map<std::pair<int, int>, std::size_t> seen_index_;  // (camera, id) -> seen_
 };
 
 }  // namespace otsv::runner

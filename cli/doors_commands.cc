@@ -7,10 +7,12 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "commands.h"
+#include "otsv/base/number.h"
 #include "otsv/eval/doors.h"
 #include "otsv/eval/doors_corridor.h"
 
@@ -29,14 +31,11 @@ std::vector<std::string> SplitComma(const std::string& text) {
 std::vector<int> ParseClasses(const std::string& text) {
   std::vector<int> out;
   for (const auto& item : SplitComma(text)) {
-    try {
-      std::size_t used = 0;
-      const int v = std::stoi(item, &used);
-      if (used != item.size() || v < 0) throw std::invalid_argument("");
-      out.push_back(v);
-    } catch (const std::exception&) {
+    const std::optional<int> v = ParseInteger<int>(item);
+    if (!v || *v < 0) {
       throw UsageError("--door-classes: '" + item + "' is not a class id (non-negative integer)");
     }
+    out.push_back(*v);
   }
   if (out.empty()) throw UsageError("--door-classes: no class given");
   return out;

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <system_error>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/datasets/image_files.h"
 #include "text_util.h"
 
@@ -49,10 +51,12 @@ std::vector<cv::Rect2d> ParseOtbRects(std::string_view text, const std::filesyst
     double v[4];
     static constexpr const char* kNames[4] = {"x", "y", "w", "h"};
     for (int k = 0; k < 4; ++k) {
-      if (!internal::ParseDouble(fields[k], &v[k])) {
+      const std::optional<double> parsed = ParseFiniteNumber(fields[k]);
+      if (!parsed) {
         throw InputError(path, line_no,
                          fmt::format("{} '{}' is not a finite number", kNames[k], fields[k]));
       }
+      v[k] = *parsed;
     }
     if (v[2] <= 0.0 || v[3] <= 0.0) {
       throw InputError(path, line_no, fmt::format("box size {} x {} must be positive", v[2], v[3]));

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "text_util.h"
 
 namespace otsv::datasets {
@@ -31,11 +33,11 @@ std::filesystem::path ResolveImage(const std::filesystem::path& list_file, std::
 
 double ParseOffset(const std::filesystem::path& file, std::size_t line_no, std::string_view field,
                    std::string_view column) {
-  double value = 0.0;
-  if (!internal::ParseDouble(field, &value)) {
+  const std::optional<double> value = ParseFiniteNumber(field);
+  if (!value) {
     throw InputError(file, line_no, fmt::format("{} '{}' is not a number", column, field));
   }
-  return value;
+  return *value;
 }
 
 void CheckOptions(const PlacePairOptions& options) {

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
-#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <system_error>
@@ -78,29 +76,6 @@ std::vector<std::string_view> SplitCommas(std::string_view line) {
     start = comma + 1;
   }
   return fields;
-}
-
-bool ParseDouble(std::string_view field, double* value) {
-  // from_chars rejects a leading '+', which some writers emit; accept it by hand.
-  if (field.size() > 1 && field.front() == '+') field.remove_prefix(1);
-  if (field.empty()) return false;
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (ec != std::errc() || end != field.data() + field.size() || !std::isfinite(v)) {
-    return false;
-  }
-  *value = v;
-  return true;
-}
-
-bool ParseInt(std::string_view field, long long* value) {
-  if (field.size() > 1 && field.front() == '+') field.remove_prefix(1);
-  if (field.empty()) return false;
-  long long v = 0;
-  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (ec != std::errc() || end != field.data() + field.size()) return false;
-  *value = v;
-  return true;
 }
 
 std::vector<std::filesystem::path> ListFilesSorted(const std::filesystem::path& dir) {

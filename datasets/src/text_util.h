@@ -31,14 +31,8 @@ bool IsBlank(std::string_view line);
 std::vector<std::string_view> SplitWhitespace(std::string_view line);
 
 // Fields separated by single commas, each trimmed of spaces and tabs; "a,,b" gives an
-// empty middle field, which the number parsers then reject.
+// empty middle field, which the number parsers (otsv/base/number.h) then reject.
 std::vector<std::string_view> SplitCommas(std::string_view line);
-
-// The whole field as a finite number; false for "", "1.5x", "nan", "inf".
-bool ParseDouble(std::string_view field, double* value);
-
-// The whole field as a decimal integer; false for "1.0", "1e3", "", "x".
-bool ParseInt(std::string_view field, long long* value);
 
 // Regular files directly in `dir` (not recursive), sorted by file name so that every run
 // sees the same order. Hidden files (".name") are left out: they are editor and OS

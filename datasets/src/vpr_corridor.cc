@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <optional>
 #include <string_view>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/datasets/image_files.h"
 #include "text_util.h"
 
@@ -45,11 +47,12 @@ VprCorridor ReadVprCorridor(const std::filesystem::path& dir) {
           gt_path, line_no,
           fmt::format("expected 2 comma-separated fields ({}), found {}", kHeader, fields.size()));
     }
-    long long query = 0;
-    if (!internal::ParseInt(fields[0], &query)) {
+    const std::optional<long long> parsed_query = ParseInteger<long long>(fields[0]);
+    if (!parsed_query) {
       throw InputError(gt_path, line_no,
                        fmt::format("query_index '{}' is not an integer", fields[0]));
     }
+    const long long query = *parsed_query;
     const auto expected = static_cast<long long>(corridor.matching_refs.size());
     if (query != expected) {
       throw InputError(gt_path, line_no,
@@ -62,10 +65,11 @@ VprCorridor ReadVprCorridor(const std::filesystem::path& dir) {
     }
     std::vector<int> refs;
     for (const std::string_view field : internal::SplitWhitespace(fields[1])) {
-      long long ref = 0;
-      if (!internal::ParseInt(field, &ref)) {
+      const std::optional<long long> parsed_ref = ParseInteger<long long>(field);
+      if (!parsed_ref) {
         throw InputError(gt_path, line_no, fmt::format("ref index '{}' is not an integer", field));
       }
+      const long long ref = *parsed_ref;
       if (ref < 0 || ref >= num_refs) {
         throw InputError(gt_path, line_no,
                          fmt::format("ref index {} outside ref/ (0..{})", ref, num_refs - 1));

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <climits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/datasets/image_files.h"
 #include "text_util.h"
 
@@ -28,26 +30,26 @@ YoloBox ParseLine(const std::filesystem::path& file, std::size_t line_no,
   }
   YoloBox box;
   box.line = line_no;
-  long long class_id = 0;
-  if (!internal::ParseInt(fields[0], &class_id)) {
-    double as_double = 0.0;
-    throw InputError(
-        file, line_no,
-        fmt::format("class '{}' is not {}", fields[0],
-                    internal::ParseDouble(fields[0], &as_double) ? "an integer" : "a number"));
+  const std::optional<long long> class_id = ParseInteger<long long>(fields[0]);
+  if (!class_id) {
+    throw InputError(file, line_no,
+                     fmt::format("class '{}' is not {}", fields[0],
+                                 ParseFiniteNumber(fields[0]) ? "an integer" : "a number"));
   }
-  if (class_id < 0 || class_id > INT_MAX) {
-    throw InputError(file, line_no, fmt::format("class {} is out of range", class_id));
+  if (*class_id < 0 || *class_id > INT_MAX) {
+    throw InputError(file, line_no, fmt::format("class {} is out of range", *class_id));
   }
-  box.class_id = static_cast<int>(class_id);
+  box.class_id = static_cast<int>(*class_id);
 
   double* const values[4] = {&box.x_center, &box.y_center, &box.width, &box.height};
   for (int i = 0; i < 4; ++i) {
-    if (!internal::ParseDouble(fields[i + 1], values[i])) {
+    const std::optional<double> v = ParseFiniteNumber(fields[i + 1]);
+    if (!v) {
       throw InputError(
           file, line_no,
           fmt::format("{} '{}' is not a finite number", kFieldNames[i + 1], fields[i + 1]));
     }
+    *values[i] = *v;
     if (*values[i] < -tol || *values[i] > 1.0 + tol) {
       throw InputError(file, line_no,
                        fmt::format("{} {} is outside [0, 1] (coordinates must be normalised "

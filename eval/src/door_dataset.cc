@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/datasets/yolo_folder.h"
 
 namespace otsv::eval {
@@ -36,13 +38,9 @@ std::vector<std::string> Fields(const std::string& line) {
 }
 
 double Number(const std::string& text, const fs::path& file, std::size_t line, const char* field) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  throw InputError(file, line, std::string(field) + ": '" + text + "' is not a finite number");
+  const std::optional<double> v = ParseFiniteNumber(text);
+  if (!v) throw InputError(file, line, std::string(field) + ": '" + text + "' is not a finite number");
+  return *v;
 }
 
 // doors/NAME.txt: one door a line (columns in datasets/README.md).

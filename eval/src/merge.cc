@@ -2,10 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
+#include <optional>
 #include <set>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
@@ -29,8 +30,9 @@ Shard ParseShard(const std::string& text) {
   const std::size_t slash = text.find('/');
   int k = 0, n = 0;
   auto parse = [](std::string_view part, int* out) {
-    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), *out);
-    return ec == std::errc() && end == part.data() + part.size() && !part.empty();
+    const std::optional<int> v = ParseInteger<int>(part);
+    if (v) *out = *v;
+    return v.has_value();
   };
   if (slash == std::string::npos || !parse(std::string_view(text).substr(0, slash), &k) ||
       !parse(std::string_view(text).substr(slash + 1), &n) || n < 1 || n > 100000 || k < 1 || k > n) {

@@ -6,7 +6,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -18,6 +17,7 @@
 #include <sstream>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/base/progress.h"
 #include "otsv/eval/csv_reader.h"
 #include "otsv/eval/parallel.h"
@@ -107,13 +107,10 @@ RunDecisions ReadRunDecisions(const fs::path& run_dir) {
     }
     out.state.push_back(row[static_cast<std::size_t>(state)]);
     if (teach_frame >= 0) {
-      double v = 0;
       const std::string& cell = row[static_cast<std::size_t>(teach_frame)];
-      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-      if (ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(v)) {
-        throw InputError(path, r + 2, "teach_frame: '" + cell + "' is not a number");
-      }
-      out.teach_frame.push_back(v);
+      const std::optional<double> v = ParseFiniteNumber(cell);
+      if (!v) throw InputError(path, r + 2, "teach_frame: '" + cell + "' is not a number");
+      out.teach_frame.push_back(*v);
     }
   }
   return out;

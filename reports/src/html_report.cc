@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <system_error>
 #include <utility>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/reports/csv_reader.h"
 
 namespace otsv::reports {
@@ -44,13 +46,8 @@ figcaption code { font-size: 0.95em; background: #f5f5f5; padding: 0 0.2em; word
 td.better { font-weight: bold; }
 )";
 
-bool LooksNumeric(const std::string& cell) {
-  if (cell.empty()) return false;
-  if (cell == "nan" || cell == "inf" || cell == "-inf") return true;
-  char* end = nullptr;
-  std::strtod(cell.c_str(), &end);
-  return end == cell.c_str() + cell.size();
-}
+// A cell the evals wrote as a number ("nan" and "inf" included).
+bool LooksNumeric(const std::string& cell) { return ParseNumber(cell).has_value(); }
 
 std::string ValueText(const nlohmann::json& value, int digits) {
   if (value.is_string()) return value.get<std::string>();
@@ -156,10 +153,7 @@ void AppendRows(const std::vector<std::string>& header, const std::vector<std::v
   *html += "</table></div>\n";
 }
 
-double ToDouble(const std::string& s) {
-  if (!LooksNumeric(s)) return std::nan("");
-  return std::strtod(s.c_str(), nullptr);
-}
+double ToDouble(const std::string& s) { return ParseNumber(s).value_or(std::nan("")); }
 
 // Table 3.1: ours beside the dissertation's, lower is better (the lower of a pair in bold,
 // as the dissertation marks the lowest number).

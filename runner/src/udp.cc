@@ -8,12 +8,13 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 
 namespace otsv::runner {
 namespace {
@@ -31,16 +32,17 @@ std::vector<std::string_view> SplitSpaces(std::string_view s) {
   return out;
 }
 
+// otsv/base/number.h's grammar, into an out-parameter.
 bool ParseDouble(std::string_view s, double* out) {
-  if (s.empty()) return false;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(*out);
+  const std::optional<double> v = ParseFiniteNumber(s);
+  if (v) *out = *v;
+  return v.has_value();
 }
 
 bool ParseU64(std::string_view s, std::uint64_t* out) {
-  if (s.empty()) return false;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return ec == std::errc() && ptr == s.data() + s.size();
+  const std::optional<std::uint64_t> v = ParseInteger<std::uint64_t>(s);
+  if (v) *out = *v;
+  return v.has_value();
 }
 
 sockaddr_in Address(const std::string& host, int port) {
@@ -92,9 +94,7 @@ std::pair<std::string, int> ParseHostPort(const std::string& text, const std::st
   in_addr probe{};
   int port = -1;
   if (colon != std::string::npos) {
-    const std::string p = text.substr(colon + 1);
-    const auto [ptr, ec] = std::from_chars(p.data(), p.data() + p.size(), port);
-    if (ec != std::errc() || ptr != p.data() + p.size()) port = -1;
+    port = ParseInteger<int>(std::string_view(text).substr(colon + 1)).value_or(-1);
   }
   if (colon == std::string::npos || port < 0 || port > 65535 ||
       inet_pton(AF_INET, text.substr(0, colon).c_str(), &probe) != 1) {

@@ -8,11 +8,11 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -21,6 +21,7 @@
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 
 namespace otsv::io {
 namespace {
@@ -490,24 +491,18 @@ class LineParser {
   std::int64_t Int64(std::size_t column) const {
     const std::string_view f = fields_[column];
     if (f.empty()) Fail(column, "empty (required)");
-    std::int64_t v = 0;
-    const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-    if (ec != std::errc() || ptr != f.data() + f.size()) {
-      Fail(column, fmt::format("not an integer: '{}'", f));
-    }
-    return v;
+    const std::optional<std::int64_t> v = ParseInteger<std::int64_t>(f);
+    if (!v) Fail(column, fmt::format("not an integer: '{}'", f));
+    return *v;
   }
 
   double Double(std::size_t column) const {
     const std::string_view f = fields_[column];
     if (f.empty()) Fail(column, "empty (required)");
-    double v = 0.0;
-    const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-    if (ec != std::errc() || ptr != f.data() + f.size()) {
-      Fail(column, fmt::format("not a number: '{}'", f));
-    }
-    if (!IsFinite(v)) Fail(column, fmt::format("not a finite number: '{}'", f));
-    return v;
+    const std::optional<double> v = ParseNumber(f);
+    if (!v) Fail(column, fmt::format("not a number: '{}'", f));
+    if (!IsFinite(*v)) Fail(column, fmt::format("not a finite number: '{}'", f));
+    return *v;
   }
 
   // A group of columns that is all empty (nullopt) or all numbers; `first` is its first

@@ -7,15 +7,16 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/base/progress.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/sim/session.h"
@@ -253,19 +254,16 @@ std::vector<PersonCsvRow> ReadPersonCsv(const fs::path& path) {
     }
     std::vector<double> v(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      const char* b = cells[i].data();
-      const char* e = b + cells[i].size();
-      const auto r = std::from_chars(b, e, v[i]);
-      if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v[i])) {
+      const std::optional<double> parsed = ParseFiniteNumber(cells[i]);
+      if (!parsed) {
         throw InputError(path, line_no, "column " + columns[i] + ": not a finite number: '" + cells[i] + "'");
       }
+      v[i] = *parsed;
     }
     PersonCsvRow row;
-    std::int64_t t_ns = 0;
-    const auto r = std::from_chars(cells[0].data(), cells[0].data() + cells[0].size(), t_ns);
-    if (r.ec != std::errc() || r.ptr != cells[0].data() + cells[0].size()) {
-      throw InputError(path, line_no, "column t_ns: not an integer");
-    }
+    const std::optional<std::int64_t> parsed_t = ParseInteger<std::int64_t>(cells[0]);
+    if (!parsed_t) throw InputError(path, line_no, "column t_ns: not an integer");
+    const std::int64_t t_ns = *parsed_t;
     if (!rows.empty() && t_ns <= rows.back().t_ns) throw InputError(path, line_no, "column t_ns: not increasing");
     row.t_ns = t_ns;
     row.box_left = {v[1], v[2], v[3], v[4]};

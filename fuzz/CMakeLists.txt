@@ -5,7 +5,7 @@ include(targets.cmake)
 
 set(OTSV_FUZZ_TARGETS
     yolo_labels otb_rects otb_result grief_pairs grief_angles logged_run teach_db
-    door_weights world_file udp_message image)
+    door_weights world_file udp_message image door_db)
 foreach(target IN LISTS OTSV_FUZZ_TARGETS)
   add_executable(${target}_fuzzer ${target}_fuzzer.cc)
   target_link_libraries(${target}_fuzzer PRIVATE otsv_fuzz_targets)

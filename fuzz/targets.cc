@@ -13,6 +13,7 @@
 #include "otsv/datasets/place_pairs.h"
 #include "otsv/datasets/yolo_folder.h"
 #include "otsv/doors/weights.h"
+#include "otsv/eval/door_dataset.h"
 #include "otsv/image/image_io.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
@@ -55,6 +56,11 @@ class ScratchDir {
         TouchFile(dir_ / "images" / (std::string(name) + ".jpg"));
       }
     }
+    // A simulator door database with one image (the reader lists images, it does not
+    // open them); DoorDb writes its three text files.
+    TouchFile(dir_ / "door_db" / "images" / "0000.png");
+    fs::create_directories(dir_ / "door_db" / "doors");
+    fs::create_directories(dir_ / "door_db" / "floor");
   }
   ~ScratchDir() {
     std::error_code ec;
@@ -151,6 +157,29 @@ void WorldFile(std::string_view bytes) {
   });
 }
 
+// A simulator door database (eval::ReadDoorDataset): db.json, a NUL byte, the door labels
+// of its one image (doors/0000.txt), a NUL byte, that image's floor homography
+// (floor/0000.txt). A part left out is written empty.
+void DoorDb(std::string_view bytes) {
+  static constexpr std::array<const char*, 3> kFiles = {"db.json", "doors/0000.txt", "floor/0000.txt"};
+  const fs::path root = Scratch() / "door_db";
+  for (const char* file : kFiles) {
+    const std::size_t nul = bytes.find('\0');
+    const std::string_view part = bytes.substr(0, nul);
+    bytes = nul == std::string_view::npos ? std::string_view() : bytes.substr(nul + 1);
+    std::ofstream out(root / file, std::ios::binary | std::ios::trunc);
+    out.write(part.data(), static_cast<std::streamsize>(part.size()));
+  }
+  for (const bool skip_bad : {false, true}) {
+    for (const char* states : {"closed", "all"}) {
+      eval::DoorDatasetOptions options;
+      options.skip_bad = skip_bad;
+      options.states = states;
+      ParsesOrInputError([&] { eval::ReadDoorDataset(root, options); });
+    }
+  }
+}
+
 // The robot's odometry datagram, and the same bytes as a --robot / --listen address.
 void UdpMessage(std::string_view bytes) {
   runner::OdometryMessage message;
@@ -183,7 +212,7 @@ const std::vector<Target>& Targets() {
       {"yolo_labels", YoloLabels}, {"otb_rects", OtbRects},       {"otb_result", OtbResult},
       {"grief_pairs", GriefPairs}, {"grief_angles", GriefAngles}, {"logged_run", LoggedRun},
       {"teach_db", TeachDb},       {"door_weights", DoorWeights}, {"world_file", WorldFile},
-      {"udp_message", UdpMessage}, {"image", Image},
+      {"udp_message", UdpMessage}, {"image", Image},             {"door_db", DoorDb},
   };
   return targets;
 }

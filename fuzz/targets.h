@@ -24,7 +24,7 @@ struct Target {
 };
 
 // Every target, by name: yolo_labels, otb_rects, otb_result, grief_pairs, grief_angles,
-// logged_run, teach_db, door_weights, world_file, udp_message, image.
+// logged_run, teach_db, door_weights, world_file, udp_message, image, door_db.
 const std::vector<Target>& Targets();
 
 // The target called `name`, or nullptr.

@@ -18,7 +18,11 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <sstream>
+#include <string>
+#include <system_error>
 #include <thread>
+#include <vector>
 
 #include "fakes.h"
 #include "otsv/io/logged_run.h"
@@ -86,15 +90,28 @@ int CheckWholeLines(const fs::path& path, std::size_t columns) {
 // times: each run reads back to its last complete frame (every frame read back is whole:
 // its image loads with its pixels, its odometry is the source's, frames are consecutive),
 // the reader says it was cut short, and the CSV logs beside it are whole lines.
+// Image files the recorder has written into a run folder so far (0 before it exists).
+std::size_t FrameImagesSoFar(const fs::path& run_dir) {
+  std::error_code ec;
+  std::size_t n = 0;
+  for (fs::directory_iterator it(run_dir / io::kFramesDirName / "front", ec), end; !ec && it != end; it.increment(ec)) {
+    ++n;
+  }
+  return n;
+}
+
 TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
   constexpr int kKills = 40;
   std::mt19937 rng(20261213);
-  std::uniform_int_distribution<int> delay_ms(0, 120);
+  // Where each kill lands, by the child's progress rather than by the clock (a loaded
+  // machine starts the child late): > 0, once that many images are on disk; <= 0, that
+  // many milliseconds after the fork, while the run is being created or just after.
+  std::uniform_int_distribution<int> kill_point(-8, 60);
   int with_frames = 0, without_run = 0;
   std::size_t most_frames = 0;
   for (int kill_no = 0; kill_no < kKills; ++kill_no) {
     const fs::path run_dir = dir_ / fmt::format("killed{:02d}", kill_no);
-    const int delay = delay_ms(rng);
+    const int point = kill_point(rng);
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -109,13 +126,21 @@ TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
       pipeline.Run();
       _exit(3);  // not reached: nothing ends this run
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+    if (point <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(-point));
+    } else {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (FrameImagesSoFar(run_dir) < static_cast<std::size_t>(point) && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+    }
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "kill " << kill_no;
 
-    SCOPED_TRACE(fmt::format("kill {} after {} ms", kill_no, delay));
+    SCOPED_TRACE(point > 0 ? fmt::format("kill {} after {} images", kill_no, point)
+                           : fmt::format("kill {} after {} ms", kill_no, -point));
     if (!fs::exists(run_dir / io::kRunJsonName)) {
       // Killed before the run was created (run.json is written last): not a run, and the
       // reader says so instead of reading half of one.
@@ -150,8 +175,8 @@ TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
     with_frames += !run.frames.empty();
     most_frames = std::max(most_frames, run.frames.size());
   }
-  // The delays cover the whole life of a run: some kills land before it exists, most after
-  // it has frames.
+  // The kill points cover the whole life of a run: some kills land before it exists, most
+  // after it has frames.
   EXPECT_GE(with_frames, kKills / 2);
   std::cout << fmt::format("{} kills: {} runs with frames (up to {}), {} before run.json existed\n", kKills,
                            with_frames, most_frames, without_run);

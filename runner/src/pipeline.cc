@@ -458,7 +458,9 @@ void Pipeline::ControlLoop() {
       last_send_ns = sent_ns;
       last_sent = cmd;
     }
-    if (stats_every_ns > 0 && now - interval.start_ns >= stats_every_ns) {
+    // Every stats_every_s, and once more as the run ends, for the part of an interval it
+    // ran (so the lines add up to the whole run: a 30-minute soak has its 30th minute).
+    if (stats_every_ns > 0 && (now - interval.start_ns >= stats_every_ns || (!end.empty() && now > interval.start_ns))) {
       const std::string line = interval.Line(s.stats, t_run_s);
       interval.Begin(s.stats, now);
       if (recorder_ != nullptr) {

@@ -70,6 +70,53 @@ TEST_F(RecorderTest, CleanRunIsComplete) {
   EXPECT_GT(CountLines(dir_ / "run" / "commands.csv"), 10);
 }
 
+// stats_intervals.csv (--stats-every): a line each interval and one for the part of an
+// interval before the end, so that the lines add up to the run's totals.
+TEST_F(RecorderTest, IntervalStatsAddUpToTheWholeRun) {
+  testing::FakeSource source(50.0);
+  source.end_after = 60;  // 1.2 s at 50 Hz
+  testing::FakeCapability capability;
+  testing::RecordingLink link;
+  RecorderOptions options;
+  options.interval_stats = true;
+  Recorder recorder(dir_ / "run", source.Info(), capability.DetailColumns(), options);
+  PipelineOptions pipeline_options;
+  pipeline_options.stats_every_s = 0.5;
+  Pipeline pipeline(&source, &capability, &link, &recorder, &DefaultClock(), pipeline_options);
+  const RunStats stats = pipeline.Run();
+  recorder.Close();
+  const std::string text = otsv::testing::ReadAll(dir_ / "run" / "stats_intervals.csv");
+  std::istringstream in(text);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line.substr(0, line.find(',')), "t_s");
+  std::vector<double> t_s;
+  std::int64_t captured = 0;
+  std::size_t latencies = 0;
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string t, frames, processed, dropped, stops, watchdog, latency_count;
+    std::getline(cells, t, ',');
+    std::getline(cells, frames, ',');
+    std::getline(cells, processed, ',');
+    std::getline(cells, dropped, ',');
+    std::getline(cells, stops, ',');
+    std::getline(cells, watchdog, ',');
+    std::getline(cells, latency_count, ',');
+    t_s.push_back(std::stod(t));
+    captured += std::stoll(frames);
+    latencies += std::stoul(latency_count);
+  }
+  // Two whole intervals (0.5 s, 1.0 s) and the last 0.2 s; more whole ones only if the
+  // machine ran the 60 frames slower than their rate.
+  ASSERT_GE(t_s.size(), 3u) << text;
+  EXPECT_TRUE(std::is_sorted(t_s.begin(), t_s.end())) << text;
+  EXPECT_GE(t_s.back() - t_s[t_s.size() - 2], 0.0);
+  EXPECT_LT(t_s.back() - t_s[t_s.size() - 2], 0.5 + 0.1) << text;
+  EXPECT_EQ(captured, stats.frames_captured) << text;
+  EXPECT_EQ(latencies, stats.latency_ms.size()) << text;
+}
+
 // Whole CSV lines of a file written by LineAppender: every line but a last one without its
 // '\n' has `columns` cells (no cell the recorder writes here is quoted). Returns the count.
 int CheckWholeLines(const fs::path& path, std::size_t columns) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <thread>
+#include <vector>
 
 namespace otsv::sim {
 namespace {
@@ -178,6 +179,96 @@ TEST(RendererTest, MipmapsAverageAFineTextureFarAway) {
   cv::meanStdDev(img(cv::Rect(70, 50, 20, 20)), mean, sd);
   EXPECT_NEAR(mean[0], 127.5, 10.0);
   EXPECT_LT(sd[0], 8.0);
+}
+
+// A polished floor (set_floor_reflectivity): a white wall 1 m high stands 4 m ahead on a
+// grey floor, seen from 0.3 m above the floor, against a black background. Below the
+// wall's base the floor shows the wall mirrored in z = 0, down to where the camera model
+// projects the mirrored top edge (4, 0, -1); below that, the mirrored background. Each
+// pixel is floor * (1 - r) + mirror * r.
+struct MirrorScene {
+  static constexpr double kWallX = 4.0, kWallTop = 1.0, kEye = 0.3;
+  PinholeCamera cam = PinholeCamera::FromHorizontalFov(160, 120, 60.0);
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  MirrorScene() {
+    // Camera z (forward) along world x, camera x (right) along -y, camera y (down) along -z.
+    world_from_camera.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    world_from_camera.translation() = Eigen::Vector3d(0, 0, kEye);
+  }
+  double Row(const Eigen::Vector3d& world) const { return cam.Project(world_from_camera.inverse() * world)->y(); }
+  std::vector<TexturedQuad> Quads(Renderer* r, bool reflective) const {
+    const int grey = r->AddTexture(Solid({100, 100, 100}));
+    const int white = r->AddTexture(Solid({255, 255, 255}));
+    TexturedQuad floor;
+    floor.corners = {Eigen::Vector3d(0, 5, 0), Eigen::Vector3d(20, 5, 0), Eigen::Vector3d(20, -5, 0),
+                     Eigen::Vector3d(0, -5, 0)};
+    floor.texture = grey;
+    floor.reflective = reflective;
+    TexturedQuad wall;
+    wall.corners = {Eigen::Vector3d(kWallX, 1, kWallTop), Eigen::Vector3d(kWallX, -1, kWallTop),
+                    Eigen::Vector3d(kWallX, -1, 0), Eigen::Vector3d(kWallX, 1, 0)};
+    wall.texture = white;
+    return {floor, wall};
+  }
+  cv::Mat Render(float reflectivity, bool reflective, bool dynamic) const {
+    Renderer r(cam.width_px, cam.height_px);
+    r.set_background({0, 0, 0});
+    r.set_floor_reflectivity(reflectivity);
+    std::vector<TexturedQuad> quads = Quads(&r, reflective);
+    if (dynamic) {
+      r.SetDynamicQuads(quads);
+    } else {
+      for (const TexturedQuad& q : quads) r.AddQuad(q);
+    }
+    return r.Render(world_from_camera, cam);
+  }
+};
+
+TEST(RendererTest, ReflectiveFloorMirrorsTheSceneInTheFloorPlane) {
+  const MirrorScene scene;
+  const cv::Mat matt = scene.Render(0.0f, false, false);
+  const float r = 0.4f;
+  const cv::Mat polished = scene.Render(r, true, false);
+  const double top = scene.Row({MirrorScene::kWallX, 0, MirrorScene::kWallTop});
+  const double base = scene.Row({MirrorScene::kWallX, 0, 0});
+  const double mirrored_top = scene.Row({MirrorScene::kWallX, 0, -MirrorScene::kWallTop});
+  ASSERT_LT(top + 3, base);
+  ASSERT_LT(base + 3, mirrored_top);
+  ASSERT_LT(mirrored_top + 3, scene.cam.height_px);
+  const int col = scene.cam.width_px / 2;
+  auto at = [&](const cv::Mat& img, int v) { return static_cast<double>(img.at<cv::Vec3b>(v, col)[1]); };
+  const double floor_under_wall = 100 * (1 - r) + 255 * r;  // 162
+  const double floor_under_sky = 100 * (1 - r);              // 60
+  for (int v = 0; v < scene.cam.height_px; ++v) {
+    if (v + 1.5 < top) {
+      EXPECT_EQ(at(polished, v), 0.0) << "row " << v << ": the background above the wall";
+    } else if (v > top + 1.5 && v + 1.5 < base) {
+      EXPECT_EQ(at(polished, v), 255.0) << "row " << v << ": the wall itself";
+      EXPECT_EQ(at(matt, v), 255.0) << "row " << v;
+    } else if (v > base + 1.5 && v + 1.5 < mirrored_top) {
+      EXPECT_NEAR(at(polished, v), floor_under_wall, 2.0) << "row " << v << ": the mirrored wall";
+      EXPECT_EQ(at(matt, v), 100.0) << "row " << v;
+    } else if (v > mirrored_top + 1.5) {
+      EXPECT_NEAR(at(polished, v), floor_under_sky, 2.0) << "row " << v << ": the mirrored background";
+    }
+  }
+  // The mirrored top edge lies where the camera model puts (4, 0, -1), to the pixel.
+  int last_bright = -1;
+  for (int v = static_cast<int>(base) + 2; v < scene.cam.height_px; ++v) {
+    if (at(polished, v) > 0.5 * (floor_under_wall + floor_under_sky)) last_bright = v;
+  }
+  EXPECT_NEAR(last_bright + 0.5, mirrored_top, 1.0);
+}
+
+TEST(RendererTest, ReflectiveFloorIsTheSameStaticOrDynamicAndMattWithoutReflectivity) {
+  const MirrorScene scene;
+  const cv::Mat matt = scene.Render(0.0f, false, false);
+  // Marked reflective with reflectivity 0: drawn as a matt floor, pixel for pixel.
+  EXPECT_EQ(cv::norm(scene.Render(0.0f, true, false), matt, cv::NORM_INF), 0.0);
+  // Unmarked quads with a reflectivity: nothing to mirror in.
+  EXPECT_EQ(cv::norm(scene.Render(0.4f, false, false), matt, cv::NORM_INF), 0.0);
+  // The door database draws every image as dynamic quads: the same mirror.
+  EXPECT_EQ(cv::norm(scene.Render(0.4f, true, true), scene.Render(0.4f, true, false), cv::NORM_INF), 0.0);
 }
 
 }  // namespace

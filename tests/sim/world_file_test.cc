@@ -177,6 +177,34 @@ TEST(WorldFileTest, ShippedScenarioFilesDriveAndRender) {
   }
 }
 
+// "floor_reflectivity": the floor planes (z = 0) mirror the wall; above the wall's base
+// nothing changes.
+TEST(WorldFileTest, PolishedFloorMirrorsTheWallBelowItsBase) {
+  std::string text = kWallWorld;
+  text.insert(1, R"("floor_reflectivity": 0.35,)");
+  const World polished = ParseWorld(text, "w.json", 1);
+  const World matt = ParseWorld(kWallWorld, "w.json", 1);
+  EXPECT_FLOAT_EQ(polished.floor_reflectivity, 0.35f);
+  EXPECT_EQ(matt.floor_reflectivity, 0.0f);
+  const PinholeCamera cam = PinholeCamera::FromHorizontalFov(160, 120, 60.0);
+  const Eigen::Isometry3d world_from_camera = WorldFromCamera(Pose2{0, 0.1, 0}, DefaultCameraMount());
+  auto render = [&](const World& w) {
+    Renderer r(160, 120);
+    AddWorldToRenderer(w, &r);
+    EXPECT_FLOAT_EQ(r.floor_reflectivity(), w.floor_reflectivity);
+    cv::Mat grey;
+    cv::cvtColor(r.Render(world_from_camera, cam), grey, cv::COLOR_BGR2GRAY);
+    return grey;
+  };
+  const cv::Mat a = render(polished), b = render(matt);
+  // The wall's face is x = 2.9 (3 m, 0.2 m thick); its base row in the middle column.
+  const double base = cam.Project(world_from_camera.inverse() * Eigen::Vector3d(2.9, 0.1, 0))->y();
+  const int above = static_cast<int>(std::floor(base)) - 1;
+  EXPECT_EQ(cv::norm(a.rowRange(0, above), b.rowRange(0, above), cv::NORM_INF), 0.0);
+  const cv::Range below(static_cast<int>(std::ceil(base)) + 1, a.rows);
+  EXPECT_GT(cv::norm(a.rowRange(below), b.rowRange(below), cv::NORM_L1) / (below.size() * a.cols), 3.0);
+}
+
 TEST(WorldFileTest, BadFilesNameTheKey) {
   auto err = [](const std::string& text) {
     return InputErrorOf([&] { ParseWorld(text, "bad.json"); });
@@ -212,6 +240,10 @@ TEST(WorldFileTest, BadFilesNameTheKey) {
   EXPECT_THAT(err("{" + tex + R"(, "geodetic_origin": {"lat_deg": 100, "lon_deg": 0}})"),
               HasSubstr("geodetic_origin.lat_deg: must be -90..90"));
   // A world file is not a scenario file, and the other way round.
+  EXPECT_THAT(err("{" + tex + R"(, "floor_reflectivity": 1.5})"),
+              HasSubstr("bad.json: floor_reflectivity: must be in [0, 0.9]"));
+  EXPECT_THAT(err("{" + tex + R"(, "floor_reflectivity": 0.3, "ground": {"kind": "rough", "extent": [0,0,20,20], "draw": {"extent": [0,0,20,20], "texture": "g"}}})"),
+              HasSubstr("bad.json: floor_reflectivity: needs the flat floor (no \"ground\")"));
   EXPECT_THAT(err("{" + tex + R"(, "scenario": {}})"), HasSubstr("scenario: unknown key"));
   auto scenario_err = [](const std::string& text) {
     return InputErrorOf([&] { ParseScenarioFile(text, "s.json"); });

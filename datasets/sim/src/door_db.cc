@@ -96,16 +96,6 @@ Palette MakePalette(std::uint32_t seed, int size_px) {
   return p;
 }
 
-// The floor is drawn with this exact colour in the mask pass of a reflective floor.
-const cv::Vec3b kMaskBgr(255, 0, 255);
-
-bool IsFloorQuad(const WorldQuad& q) {
-  for (const auto& c : q.corners_m) {
-    if (std::abs(c.z()) > 1e-9) return false;
-  }
-  return true;
-}
-
 // A scene drawn from the palette: quads, doors, the camera pose.
 struct Scene {
   std::vector<WorldQuad> quads;
@@ -382,7 +372,6 @@ struct DoorDbGenerator::Impl {
   Palette palette;
   Renderer renderer;
   TextureIds ids;
-  int mask_texture = -1;
   double render_s = 0;
   int passes = 0;
 
@@ -396,7 +385,6 @@ struct DoorDbGenerator::Impl {
     for (const auto& [name, spec] : palette.specs) {
       ids[name] = renderer.AddTexture(MakeTexture(spec.kind, spec.size_px, spec.seed, spec.tint_bgr));
     }
-    mask_texture = renderer.AddTexture(cv::Mat(4, 4, CV_8UC3, cv::Scalar(kMaskBgr[0], kMaskBgr[1], kMaskBgr[2])));
     renderer.set_background(cv::Scalar(190, 190, 190));
   }
 
@@ -446,41 +434,18 @@ DoorDbSample DoorDbGenerator::Generate(int index) {
   s.world_from_floor.translation() = Eigen::Vector3d(scene.camera_pose.x_m, scene.camera_pose.y_m, 0);
   s.image_from_floor = ImageFromFloorHomography(s.world_from_camera, s.world_from_floor, m.camera);
 
+  // A polished floor is the renderer's (Renderer::set_floor_reflectivity): the floor
+  // quads mirror the rest of the scene.
   std::vector<TexturedQuad> quads;
   quads.reserve(scene.quads.size());
-  for (const WorldQuad& q : scene.quads) quads.push_back(ToTexturedQuad(q, m.ids));
-  cv::Mat image = m.Draw(quads, s.world_from_camera);
-  if (scene.reflectivity > 0) {
-    // A polished floor without blending in the renderer: draw the floor in a mask colour to
-    // find its pixels, draw the scene mirrored in the floor plane (z -> -z) without the
-    // floor, and mix the two on the floor's pixels: floor (1 - r) + reflection r.
-    std::vector<TexturedQuad> masked = quads, mirrored;
-    for (std::size_t k = 0; k < quads.size(); ++k) {
-      if (IsFloorQuad(scene.quads[k])) {
-        masked[k].texture = m.mask_texture;
-        masked[k].shade = 1.0f;
-      } else {
-        TexturedQuad r = quads[k];
-        for (auto& c : r.corners) c.z() = -c.z();
-        mirrored.push_back(r);
-      }
-    }
-    const cv::Mat mask_pass = m.Draw(masked, s.world_from_camera);
-    const cv::Mat reflection = m.Draw(mirrored, s.world_from_camera);
-    const float r = scene.reflectivity;
-    for (int y = 0; y < image.rows; ++y) {
-      const cv::Vec3b* mp = mask_pass.ptr<cv::Vec3b>(y);
-      const cv::Vec3b* rp = reflection.ptr<cv::Vec3b>(y);
-      cv::Vec3b* ip = image.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < image.cols; ++x) {
-        if (mp[x] != kMaskBgr) continue;
-        for (int c = 0; c < 3; ++c) {
-          ip[x][c] = cv::saturate_cast<uchar>((1.0f - r) * ip[x][c] + r * rp[x][c]);
-        }
-      }
-    }
-    s.reflective_floor = true;
+  for (const WorldQuad& q : scene.quads) {
+    TexturedQuad t = ToTexturedQuad(q, m.ids);
+    t.reflective = scene.reflectivity > 0 && IsFloorQuad(q);
+    quads.push_back(t);
   }
+  m.renderer.set_floor_reflectivity(scene.reflectivity);
+  cv::Mat image = m.Draw(quads, s.world_from_camera);
+  s.reflective_floor = scene.reflectivity > 0;
   SensorOptions sensor;
   sensor.noise_sigma = o.noise_sigma;
   SensorModel model(sensor, o.seed ^ (0x51ed27u + static_cast<std::uint32_t>(index)));

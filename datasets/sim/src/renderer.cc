@@ -6,6 +6,7 @@
 #include <GL/glext.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <mutex>
 #include <shared_mutex>
 #include <stdexcept>
@@ -58,7 +59,8 @@ Renderer::Renderer(int width_px, int height_px)
   if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
   std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
   const ReleaseCurrentOnExit release;
-  context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 0, 0, nullptr);
+  // 8 stencil bits for the floor's pixels when it reflects (set_floor_reflectivity).
+  context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 8, 0, nullptr);
   if (context_->ctx == nullptr) throw std::runtime_error("OSMesa: cannot create a context");
   buffer_.resize(static_cast<std::size_t>(width_) * height_ * 4);
   if (!OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) {
@@ -82,6 +84,7 @@ Renderer::~Renderer() {
   if (context_ != nullptr && context_->ctx != nullptr) {
     OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
     if (scene_list_ != 0) glDeleteLists(scene_list_, 1);
+    if (floor_list_ != 0) glDeleteLists(floor_list_, 1);
     if (!textures_.empty()) {
       glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     }
@@ -120,21 +123,36 @@ int Renderer::AddTexture(const cv::Mat& image) {
 
 void Renderer::AddQuad(const TexturedQuad& quad) {
   CV_Assert(quad.texture >= 0 && quad.texture < static_cast<int>(textures_.size()));
-  quads_.push_back(quad);
+  if (quad.reflective) {
+    for (const Eigen::Vector3d& c : quad.corners) CV_Assert(std::abs(c.z()) <= 1e-9);
+  }
+  (quad.reflective ? floor_quads_ : quads_).push_back(quad);
   scene_dirty_ = true;
+}
+
+void Renderer::set_floor_reflectivity(float r) {
+  CV_Assert(r >= 0.0f && r <= 1.0f);
+  reflectivity_ = r;
 }
 
 void Renderer::ClearScene() {
   quads_.clear();
+  floor_quads_.clear();
   dynamic_quads_.clear();
+  dynamic_floor_quads_.clear();
   scene_dirty_ = true;
 }
 
 void Renderer::SetDynamicQuads(std::vector<TexturedQuad> quads) {
-  for (const TexturedQuad& q : quads) {
+  dynamic_quads_.clear();
+  dynamic_floor_quads_.clear();
+  for (TexturedQuad& q : quads) {
     CV_Assert(q.texture >= 0 && q.texture < static_cast<int>(textures_.size()));
+    if (q.reflective) {
+      for (const Eigen::Vector3d& c : q.corners) CV_Assert(std::abs(c.z()) <= 1e-9);
+    }
+    (q.reflective ? dynamic_floor_quads_ : dynamic_quads_).push_back(std::move(q));
   }
-  dynamic_quads_ = std::move(quads);
 }
 
 void Renderer::DrawQuads(const std::vector<TexturedQuad>& quads) const {
@@ -174,12 +192,16 @@ void Renderer::DrawQuads(const std::vector<TexturedQuad>& quads) const {
   if (alpha_test) glDisable(GL_ALPHA_TEST);
 }
 
-// The static quads go into one display list, rebuilt only when the scene changed, so a
-// frame is one call however many quads there are.
+// The static quads go into display lists (the reflective floor's in a second one), rebuilt
+// only when the scene changed, so a frame is one call however many quads there are.
 void Renderer::CompileScene() {
   if (scene_list_ == 0) scene_list_ = glGenLists(1);
   glNewList(scene_list_, GL_COMPILE);
   DrawQuads(quads_);
+  glEndList();
+  if (floor_list_ == 0) floor_list_ = glGenLists(1);
+  glNewList(floor_list_, GL_COMPILE);
+  DrawQuads(floor_quads_);
   glEndList();
   scene_dirty_ = false;
 }
@@ -194,7 +216,8 @@ cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const Pinho
 
   glClearColor(static_cast<float>(background_[2] / 255.0), static_cast<float>(background_[1] / 255.0),
                static_cast<float>(background_[0] / 255.0), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const bool mirror = reflectivity_ > 0.0f && (!floor_quads_.empty() || !dynamic_floor_quads_.empty());
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | (mirror ? GL_STENCIL_BUFFER_BIT : 0));
   glMatrixMode(GL_PROJECTION);
   const std::array<double, 16> projection = GlProjectionFromPinhole(camera, near_m, far_m);
   glLoadMatrixd(projection.data());
@@ -204,9 +227,54 @@ cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const Pinho
   gl_from_camera(2, 2) = -1;
   const Eigen::Matrix4d view = gl_from_camera * world_from_camera.inverse().matrix();
   glMatrixMode(GL_MODELVIEW);
-  glLoadMatrixd(view.data());  // Eigen is column-major, as OpenGL wants
+  if (mirror) {
+    // A planar mirror with the stencil buffer, as OpenGL's fixed pipeline does it.
+    // 1. The floor's pixels into the stencil buffer; colour and depth untouched.
+    glLoadMatrixd(view.data());  // Eigen is column-major, as OpenGL wants
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDepthMask(GL_FALSE);
+    glCallList(floor_list_);
+    DrawQuads(dynamic_floor_quads_);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthMask(GL_TRUE);
+    // 2. On those pixels only, the scene mirrored in z = 0 (the view times diag(1, 1, -1),
+    // a reflection, so faces turn their winding; nothing is culled), clipped to what lies
+    // above the floor in the scene (the plane is given in object coordinates, so it is set
+    // under the mirrored view).
+    glStencilFunc(GL_EQUAL, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    Eigen::Matrix4d mirror_z = Eigen::Matrix4d::Identity();
+    mirror_z(2, 2) = -1;
+    const Eigen::Matrix4d mirrored_view = view * mirror_z;
+    glLoadMatrixd(mirrored_view.data());
+    const GLdouble above_floor[4] = {0.0, 0.0, 1.0, -1e-6};  // z >= 1e-6 stays
+    glClipPlane(GL_CLIP_PLANE0, above_floor);
+    glEnable(GL_CLIP_PLANE0);
+    glCallList(scene_list_);
+    DrawQuads(dynamic_quads_);
+    glDisable(GL_CLIP_PLANE0);
+    glDisable(GL_STENCIL_TEST);
+    glClear(GL_DEPTH_BUFFER_BIT);
+  }
+  glLoadMatrixd(view.data());
   glCallList(scene_list_);
   DrawQuads(dynamic_quads_);
+  if (mirror) {
+    // 3. The floor over its mirror image where nothing nearer hides it:
+    // floor * (1 - r) + mirror * r, by a constant blend factor.
+    glEnable(GL_BLEND);
+    glBlendColor(0.0f, 0.0f, 0.0f, 1.0f - reflectivity_);
+    glBlendFunc(GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA);
+    glCallList(floor_list_);
+    DrawQuads(dynamic_floor_quads_);
+    glDisable(GL_BLEND);
+  } else {
+    glCallList(floor_list_);
+    DrawQuads(dynamic_floor_quads_);
+  }
   glFinish();
 
   cv::Mat bgra(height_, width_, CV_8UC4, buffer_.data());

@@ -93,6 +93,13 @@ cv::Mat WorldTexture(const World& world, const std::string& name, const TextureS
   return MakeTexture(spec.kind, spec.size_px, spec.seed, spec.tint_bgr);
 }
 
+bool IsFloorQuad(const WorldQuad& quad) {
+  for (const Eigen::Vector3d& c : quad.corners_m) {
+    if (std::abs(c.z()) > 1e-9) return false;
+  }
+  return true;
+}
+
 TexturedQuad ToTexturedQuad(const WorldQuad& q, const TextureIds& ids) {
   const auto it = ids.find(q.texture);
   if (it == ids.end()) throw InputError("world: quad with unknown texture '" + q.texture + "'");
@@ -110,8 +117,13 @@ TextureIds AddWorldToRenderer(const World& world, Renderer* renderer) {
   for (const auto& [name, spec] : world.textures) {
     ids[name] = renderer->AddTexture(WorldTexture(world, name, spec));
   }
-  for (const WorldQuad& q : world.quads) renderer->AddQuad(ToTexturedQuad(q, ids));
+  for (const WorldQuad& q : world.quads) {
+    TexturedQuad t = ToTexturedQuad(q, ids);
+    t.reflective = world.floor_reflectivity > 0.0f && IsFloorQuad(q);
+    renderer->AddQuad(t);
+  }
   renderer->set_background(world.background_bgr);
+  renderer->set_floor_reflectivity(world.floor_reflectivity);
   return ids;
 }
 

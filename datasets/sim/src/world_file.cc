@@ -526,8 +526,8 @@ Json ParseJson(const std::string& text, const std::filesystem::path& source) {
 }
 
 World ParseWorldJson(const Parser& p, const Json& root, std::uint32_t seed, bool allow_scenario) {
-  std::set<std::string> optional = {"background_bgr", "planes", "boxes", "ground", "walls",
-                                    "plants", "cars", "people", "vans", "geodetic_origin"};
+  std::set<std::string> optional = {"background_bgr", "floor_reflectivity", "planes", "boxes", "ground",
+                                    "walls", "plants", "cars", "people", "vans", "geodetic_origin"};
   if (allow_scenario) optional.insert("scenario");
   p.CheckKeys(root, "", {"textures"}, optional);
 
@@ -544,6 +544,13 @@ World ParseWorldJson(const Parser& p, const Json& root, std::uint32_t seed, bool
   ParsePeople(p, p.Array(root, "people"), seed, &world);
   ParseVans(p, p.Array(root, "vans"), seed, &world);
   if (root.contains("geodetic_origin")) ParseGeodeticOrigin(p, root["geodetic_origin"], &world);
+  if (root.contains("floor_reflectivity")) {
+    const double r = p.Number(root["floor_reflectivity"], "floor_reflectivity");
+    if (r < 0 || r > 0.9) p.Fail("floor_reflectivity", "must be in [0, 0.9]");
+    // The mirror is the plane z = 0: a ramp or rough ground has no one plane to mirror in.
+    if (r > 0 && world.ground != nullptr) p.Fail("floor_reflectivity", "needs the flat floor (no \"ground\")");
+    world.floor_reflectivity = static_cast<float>(r);
+  }
   return world;
 }
 

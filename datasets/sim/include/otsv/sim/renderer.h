@@ -29,6 +29,8 @@ struct TexturedQuad {
   int texture = -1;  // from Renderer::AddTexture
   double u_repeat = 1.0, v_repeat = 1.0;
   float shade = 1.0f;
+  // Part of a polished floor (Renderer::set_floor_reflectivity); must lie in z = 0.
+  bool reflective = false;
 };
 
 class Renderer {
@@ -53,6 +55,12 @@ class Renderer {
 
   // Colour of what no quad covers.
   void set_background(const cv::Scalar& bgr) { background_ = bgr; }
+  // A polished floor: the quads marked `reflective` (in the plane z = 0) show the scene
+  // mirrored in that plane, each pixel floor * (1 - r) + mirror image * r, where the mirror
+  // image holds what lies above the floor (z > 0) and the background elsewhere. 0 (the
+  // default): matt, drawn as any quad. r in [0, 1].
+  void set_floor_reflectivity(float r);
+  float floor_reflectivity() const { return reflectivity_; }
 
   // Renders the scene seen from `world_from_camera` (camera axes as in PinholeCamera).
   // The camera must have this renderer's size. Returns CV_8UC3 BGR, top row first. Depth
@@ -71,13 +79,17 @@ class Renderer {
   int width_, height_;
   std::unique_ptr<Context> context_;
   std::vector<unsigned char> buffer_;  // BGRA, OSMesa draws straight into it
-  std::vector<TexturedQuad> quads_;
+  std::vector<TexturedQuad> quads_;          // static, matt (or all, when no reflection)
+  std::vector<TexturedQuad> floor_quads_;    // static, reflective
   std::vector<TexturedQuad> dynamic_quads_;
+  std::vector<TexturedQuad> dynamic_floor_quads_;
   std::vector<unsigned> textures_;
   std::vector<bool> texture_has_alpha_;  // by texture id
-  unsigned scene_list_ = 0;  // OpenGL display list of the quads
+  unsigned scene_list_ = 0;  // OpenGL display list of quads_
+  unsigned floor_list_ = 0;  // ... and of floor_quads_
   bool scene_dirty_ = true;
   cv::Scalar background_{0, 0, 0};
+  float reflectivity_ = 0.0f;
 };
 
 // The OpenGL projection matrix (column-major, as glLoadMatrixd takes it) that maps the

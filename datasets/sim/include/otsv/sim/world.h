@@ -10,6 +10,7 @@
 //
 //   {
 //     "background_bgr": [b, g, r],                 // default sky grey
+//     "floor_reflectivity": 0.3,                   // a polished floor (default 0: matt)
 //     "textures": {                                // name -> procedural texture
 //       "wall": {"kind": "brick", "size_px": 256, "seed": 3, "tint_bgr": [b, g, r]}
 //     },                                           // without "seed": from the run's seed
@@ -108,6 +109,9 @@ class Actor {
 
 struct World {
   cv::Scalar background_bgr{200, 190, 180};
+  // A polished floor: the quads in the plane z = 0 mirror the scene with this weight
+  // (Renderer::set_floor_reflectivity); 0: matt. Only on the flat floor (no `ground`).
+  float floor_reflectivity = 0.0f;
   std::map<std::string, TextureSpec> textures;
   std::vector<WorldQuad> quads;  // planes, and the faces of the boxes
   // The ground's height field; null: the flat floor z = 0.
@@ -122,6 +126,9 @@ struct World {
   // tinted like a procedural one; the others stay procedural. `--textures DIR`.
   std::filesystem::path photo_textures_dir;
 };
+
+// Whether the quad lies in the floor plane z = 0 (every corner within 1e-9 m).
+bool IsFloorQuad(const WorldQuad& quad);
 
 // Appends the six faces of a box (centre and size in metres, turned by yaw_rad about z),
 // each with the texture, tile size and shade of `surface`; sides first, bottom edge first.
@@ -151,7 +158,8 @@ struct TexturedQuad;
 // Renderer texture ids by World::textures name.
 using TextureIds = std::map<std::string, int>;
 
-// Uploads the world's textures (generated procedurally) and static quads into a renderer;
+// Uploads the world's textures (generated procedurally) and static quads into a renderer,
+// with its floor's reflectivity (the quads in z = 0 marked reflective when it is > 0);
 // returns the texture ids, for the actors' quads (ToTexturedQuad).
 TextureIds AddWorldToRenderer(const World& world, Renderer* renderer);
 

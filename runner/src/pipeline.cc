@@ -160,6 +160,11 @@ struct Pipeline::State {
   std::optional<std::int64_t> last_capture_ns;
   std::string source_fault;
   bool source_ended = false;
+  // Set with source_fault or source_ended, taken by the control thread when it wakes. The
+  // control thread waits for this event, not for the states themselves: a predicate true
+  // for as long as the camera is gone (or the last frame in processing) made it spin with
+  // the mutex held, and the capture thread never got the mutex to say the camera was back.
+  bool source_event = false;
   // Processing.
   bool processing_busy = false;
   struct Latest {
@@ -222,6 +227,7 @@ void Pipeline::CaptureLoop() {
     if (status == ReadStatus::kEnd) {
       std::lock_guard<std::mutex> lock(s.mutex);
       s.source_ended = true;
+      s.source_event = true;
       s.decision_cv.notify_all();
       return;
     }
@@ -229,6 +235,7 @@ void Pipeline::CaptureLoop() {
       {
         std::lock_guard<std::mutex> lock(s.mutex);
         s.source_fault = error.empty() ? "source error" : error;
+        s.source_event = true;
         ++s.stats.source_errors;
       }
       s.decision_cv.notify_all();
@@ -344,11 +351,12 @@ void Pipeline::ControlLoop() {
   const std::int64_t stats_every_ns = SecondsToNs(options_.stats_every_s);
   IntervalStats interval;
   std::unique_lock<std::mutex> lock(s.mutex);
-  interval.Begin(s.stats, s.start_ns);
+  // The first interval counts from the run's start with zero totals (not Begin(s.stats)): a
+  // frame the capture thread took before this thread's first tick belongs to it.
+  interval.start_ns = s.start_ns;
   for (;; ++tick) {
-    s.decision_cv.wait_for(lock, period, [&] {
-      return s.new_decision || !s.stop_request.empty() || s.source_ended || !s.source_fault.empty();
-    });
+    s.decision_cv.wait_for(lock, period, [&] { return s.new_decision || s.source_event || !s.stop_request.empty(); });
+    s.source_event = false;
     const std::int64_t now = clock_->NowNs();
     if (tick > 0) {
       const double gap_ms = NsToSeconds(now - s.heartbeat_ns) * 1e3;

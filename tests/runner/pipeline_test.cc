@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -109,6 +110,29 @@ TEST(PipelineFaultTest, CameraDisappearsAndComesBack) {
   const RunStats stats = h.Stop();
   EXPECT_TRUE(HasStop(stats, "source: /dev/fake0: no frame (camera disconnected?)")) << stats.ToJson().dump();
   EXPECT_GT(stats.source_errors, 0);
+}
+
+// While the camera is gone the control thread waits its period between ticks (10 ms) instead
+// of spinning with the pipeline's mutex held. It spun before (its wake-up condition stayed
+// true for the whole fault), and on an idle machine the capture thread then never got the
+// mutex to report the camera back: the robot stayed stopped.
+TEST(PipelineFaultTest, ControlWaitsInsteadOfSpinningWhileTheCameraIsGone) {
+  Harness h;
+  std::atomic<std::int64_t> ticks{0};
+  h.options.control_tick_hook = [&](std::int64_t) { ++ticks; };
+  h.Start();
+  Sleep(0.3);
+  h.source.disconnected = true;
+  Sleep(0.1);
+  const std::int64_t before = ticks.load();
+  Sleep(0.5);
+  const std::int64_t during = ticks.load() - before;
+  h.source.disconnected = false;
+  EXPECT_TRUE(MovesAgainAfter(h.link, Now()));
+  h.Stop();
+  // 0.5 s at one tick per 10 ms, plus a wake-up per failed read (50 ms apart, the source
+  // retry wait): about 60; spinning made millions.
+  EXPECT_LT(during, 400) << "control ticks in 0.5 s of a camera fault";
 }
 
 TEST(PipelineFaultTest, ProcessingException) {

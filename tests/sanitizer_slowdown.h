@@ -13,4 +13,14 @@ inline constexpr double kSanitizerSlowdown = 4.0;
 inline constexpr double kSanitizerSlowdown = 1.0;
 #endif
 
+// Whether a child forked from this (multi-threaded) test process may start threads of its
+// own. Not under ThreadSanitizer, which does not support it: with die_after_fork=0 such a
+// child still dies at random ("ThreadSanitizer: dup thread with used id"), so the tests
+// that run a pipeline in a forked child skip there and run in the default and ASan builds.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr bool kThreadsInForkedChildren = false;
+#else
+inline constexpr bool kThreadsInForkedChildren = true;
+#endif
+
 }  // namespace otsv::testing

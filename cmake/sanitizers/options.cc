@@ -26,9 +26,11 @@ const char* __ubsan_default_options() {
   return "halt_on_error=1:print_stacktrace=1:" OTSV_SUPP("ubsan.supp");
 }
 
-// die_after_fork=0: the recorder's SIGKILL test forks a child that starts the pipeline's
-// threads; TSan otherwise ends such a child at once ("starting new threads after
-// multi-threaded fork is not supported"). The child only runs our code, then is killed.
+// die_after_fork=0: TSan would otherwise end at once a child forked from a multi-threaded
+// test that starts threads ("starting new threads after multi-threaded fork is not
+// supported"). Such children still died at random ("dup thread with used id"), so the
+// recorder's two tests that run a pipeline in a forked child skip under TSan
+// (tests/sanitizer_slowdown.h); the option stays for the file-size-limit children.
 const char* __tsan_default_options() {
   return "halt_on_error=1:second_deadlock_stack=1:report_signal_unsafe=1:die_after_fork=0:"
          "print_suppressions=0:" OTSV_SUPP("tsan.supp");

@@ -28,6 +28,7 @@
 #include "otsv/io/logged_run.h"
 #include "otsv/runner/pipeline.h"
 #include "otsv/runner/recorder.h"
+#include "sanitizer_slowdown.h"
 #include "test_util.h"
 
 namespace otsv::runner {
@@ -148,6 +149,7 @@ std::size_t FrameImagesSoFar(const fs::path& run_dir) {
 }
 
 TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
+  if (!otsv::testing::kThreadsInForkedChildren) GTEST_SKIP() << "forked children cannot start threads under TSan";
   constexpr int kKills = 40;
   std::mt19937 rng(20261213);
   // Where each kill lands, by the child's progress rather than by the clock (a loaded
@@ -234,6 +236,7 @@ TEST_F(RecorderTest, RunKilledWithSigkillReadsBackToItsLastCompleteFrame) {
 // zero command with the reason and stays stopped while writes fail, nothing crashes, the
 // files hold whole lines, and the run reads back with the frames that were written.
 TEST_F(RecorderTest, DiskFullDuringARunStopsTheRobot) {
+  if (!otsv::testing::kThreadsInForkedChildren) GTEST_SKIP() << "forked children cannot start threads under TSan";
   const fs::path run_dir = dir_ / "full";
   const otsv::testing::LimitedRun r = otsv::testing::RunWithFileSizeLimit(8 * 1024, [&] {
     testing::FakeSource source(200.0);

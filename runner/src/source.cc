@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "otsv/base/error.h"
+#include "otsv/base/number.h"
 #include "otsv/datasets/image_files.h"
 #include "otsv/image/image_io.h"
 
@@ -164,9 +166,11 @@ class VideoSource : public Source {
   bool Open(std::size_t i) {
     cv::VideoCapture& cap = captures_[i];
     const std::string& dev = options_.devices[i];
-    const bool index = !options_.is_file && !dev.empty() && dev.find_first_not_of("0123456789") == std::string::npos;
-    if (index) {
-      cap.open(std::stoi(dev), cv::CAP_V4L2);
+    // A camera index ("0"), else a device path; an index past int's range is a path that
+    // will not open (std::stoi threw out_of_range on it).
+    const std::optional<int> index = options_.is_file ? std::nullopt : ParseInteger<int>(dev);
+    if (index && *index >= 0) {
+      cap.open(*index, cv::CAP_V4L2);
     } else {
       cap.open(dev, options_.is_file ? cv::CAP_ANY : cv::CAP_V4L2);
     }

@@ -26,6 +26,9 @@ int RunSimList() {
   for (const std::string& name : sim::ScenarioNames()) {
     std::cout << name << "  " << sim::MakeScenario(name, 1).description << "\n";
   }
+  // Not a drive but single images, so not a scenario to render or replay.
+  std::cout << "door_db  random single images of doors in many styles and poses from a low camera "
+               "(Sec. 5.9): otsv sim doors-db --n 600 --out DIR\n";
   return 0;
 }
 

@@ -175,6 +175,7 @@ TEST_F(CliTest, SimListAndRender) {
   const RunResult list = Run("sim list");
   EXPECT_EQ(list.exit_code, 0) << list.err;
   EXPECT_EQ(list.out.rfind("lab ", 0), 0u) << list.out;
+  EXPECT_NE(list.out.find("\ndoor_db  random single images of doors"), std::string::npos) << list.out;
 
   const fs::path out = dir_ / "run";
   const RunResult r = Run("sim render --scenario lab --frames 3 --quiet --out " + Quote(out.string()));

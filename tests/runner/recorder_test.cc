@@ -243,7 +243,12 @@ TEST_F(RecorderTest, DiskFullDuringARunStopsTheRobot) {
     source.end_after = 300;
     testing::FakeCapability capability;
     testing::RecordingLink link;
-    Recorder recorder(run_dir, source.Info(), capability.DetailColumns());
+    // Every frame written (the source waits for the disk): the files pass 8 KiB within the
+    // 300 frames however slow the writer is (an ASan build on a loaded machine wrote too few
+    // frames before the source ended when a full queue left frames out).
+    RecorderOptions options;
+    options.wait_when_full = true;
+    Recorder recorder(run_dir, source.Info(), capability.DetailColumns(), options);
     Pipeline pipeline(&source, &capability, &link, &recorder, &DefaultClock(), PipelineOptions());
     const RunStats stats = pipeline.Run();
     // The first zero command for the disk, and whether the robot moved before and after it.

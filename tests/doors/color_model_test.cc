@@ -14,22 +14,14 @@ namespace {
 
 using testing::Calibration;
 using testing::MakeSyntheticDoor;
-
-DoorHypothesis Region(double x_l, double x_r, double top, double bottom) {
-  DoorHypothesis d;
-  d.x_l = x_l;
-  d.x_r = x_r;
-  d.y_lt = d.y_rt = top;
-  d.y_lb = d.y_rb = bottom;
-  return d;
-}
+using testing::UprightDoor;
 
 // cross: the most a model may share with the other kind's colour.
 void ExpectModelsMatch(const ColorModel& m, const DoorScene& scene, const DoorHypothesis& door, double cross) {
   ASSERT_TRUE(m.wall.has_value());
   ASSERT_TRUE(m.door.has_value());
   // The plain wall left of the door, and the door's leaf.
-  const ColorHistogram wall = DoorColorHistogram(scene, Region(2, door.x_l - 4, 10, 150));
+  const ColorHistogram wall = DoorColorHistogram(scene, UprightDoor(2, door.x_l - 4, 10, 150));
   const ColorHistogram leaf = DoorColorHistogram(scene, door);
   EXPECT_GT(ColorAffinity(wall, *m.wall), 0.7);
   EXPECT_LT(ColorAffinity(leaf, *m.wall), cross);

@@ -13,6 +13,7 @@
 
 #include "otsv/base/error.h"
 #include "otsv/doors/open_door.h"
+#include "synthetic_door.h"
 
 namespace otsv::doors {
 namespace {
@@ -49,14 +50,7 @@ cv::Mat Frame(const cv::Mat& wall, const cv::Mat& room, double wall_px, double r
   return image;
 }
 
-DoorHypothesis Door() {
-  DoorHypothesis d;
-  d.x_l = kXl;
-  d.x_r = kXr;
-  d.y_lt = d.y_rt = kTop;
-  d.y_lb = d.y_rb = kBottom;
-  return d;
-}
+DoorHypothesis Door() { return testing::UprightDoor(kXl, kXr, kTop, kBottom); }
 
 TEST(OpenDoorTest, TheRoomBehindAnOpenDoorIsOffThePostPlane) {
   const cv::Mat wall = Texture({400, 240}, 1, 128), room = Texture({400, 240}, 2, 90);

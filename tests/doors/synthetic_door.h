@@ -20,6 +20,16 @@ inline constexpr double kHeight = 0.30, kDistance = 2.0;
 
 inline double FloorRow() { return kCy + kF * kHeight / kDistance; }
 
+// An upright door of the model of Sec. 5.1: vertical sides x_l, x_r, level top and bottom.
+inline DoorHypothesis UprightDoor(double x_l, double x_r, double top, double bottom) {
+  DoorHypothesis d;
+  d.x_l = x_l;
+  d.x_r = x_r;
+  d.y_lt = d.y_rt = top;
+  d.y_lb = d.y_rb = bottom;
+  return d;
+}
+
 // Pixel (u, v) ~ H (x forward, y left) on the floor.
 inline FloorCalibration Calibration() {
   FloorCalibration c;

@@ -15,18 +15,12 @@
 
 #include "otsv/base/error.h"
 #include "otsv/doors/tracker.h"
+#include "synthetic_door.h"
 
 namespace otsv::doors {
 namespace {
 
-DoorHypothesis Door(double x_l, double x_r, double top, double bottom) {
-  DoorHypothesis d;
-  d.x_l = x_l;
-  d.x_r = x_r;
-  d.y_lt = d.y_rt = top;
-  d.y_lb = d.y_rb = bottom;
-  return d;
-}
+using testing::UprightDoor;
 
 TEST(DoorAffinityTest, ColorIsTheHistogramIntersectionOfEq532) {
   ColorHistogram a{}, b{};
@@ -42,15 +36,15 @@ TEST(DoorAffinityTest, ColorIsTheHistogramIntersectionOfEq532) {
 
 TEST(DoorAffinityTest, PositionAndSizeFollowEq530And531) {
   DoorTrackerOptions o;
-  const DoorHypothesis a = Door(100, 200, 10, 150);
+  const DoorHypothesis a = UprightDoor(100, 200, 10, 150);
   EXPECT_DOUBLE_EQ(PositionAffinity(a, a, o), 1.0);
   EXPECT_DOUBLE_EQ(SizeAffinity(a, a, o), 1.0);
   // sigma_pos = 0.5 x 100 px: a shift of 50 px gives exp(-1).
-  EXPECT_NEAR(PositionAffinity(a, Door(150, 250, 10, 150), o), std::exp(-1.0), 1e-12);
-  EXPECT_NEAR(PositionAffinity(a, Door(100, 200, 60, 200), o), std::exp(-1.0), 1e-12);
+  EXPECT_NEAR(PositionAffinity(a, UprightDoor(150, 250, 10, 150), o), std::exp(-1.0), 1e-12);
+  EXPECT_NEAR(PositionAffinity(a, UprightDoor(100, 200, 60, 200), o), std::exp(-1.0), 1e-12);
   // A door 30 px wider (mean width 115, sigma 34.5) and as tall.
   const double sigma = 0.3 * 115.0;  // sigma_size_frac x the mean width
-  EXPECT_NEAR(SizeAffinity(a, Door(85, 215, 10, 150), o), std::exp(-(30.0 * 30.0) / (sigma * sigma)), 1e-12);
+  EXPECT_NEAR(SizeAffinity(a, UprightDoor(85, 215, 10, 150), o), std::exp(-(30.0 * 30.0) / (sigma * sigma)), 1e-12);
 }
 
 TEST(DoorTrackerTest, RejectsBadOptionsAndSizeChanges) {
@@ -99,7 +93,7 @@ class PanningWall {
   }
   // The truth of door `left` (kDoorA or kDoorB) in frame k: pixel-centre columns of its edges.
   static DoorHypothesis Truth(int left, int k) {
-    return Door(left - 0.5 - k * kStepPx, left + kDoorWidth - 0.5 - k * kStepPx, kDoorTop, kDoorBottom);
+    return UprightDoor(left - 0.5 - k * kStepPx, left + kDoorWidth - 0.5 - k * kStepPx, kDoorTop, kDoorBottom);
   }
 
  private:
@@ -145,7 +139,7 @@ void RunPanningWall(bool revive) {
     if (a_seen) detections.push_back(detected(PanningWall::kDoorA, k));
     if (k < 12) detections.push_back(detected(PanningWall::kDoorB, k));
     // A one-frame false detection on the plain wall at frame 4.
-    if (k == 4) detections.push_back(Door(290, 312, 40, 190));
+    if (k == 4) detections.push_back(UprightDoor(290, 312, 40, 190));
     // Frames alternate the order of the detections: identities must not depend on it.
     if (k % 2 == 1) std::reverse(detections.begin(), detections.end());
     const std::vector<TrackedDoor>& doors = tracker.Update(scene, detections);

@@ -5,3 +5,7 @@ target_link_libraries(klt_benchmark PRIVATE otsv::klt otsv::image benchmark::ben
 
 add_executable(sim_benchmark sim_benchmark.cc)
 target_link_libraries(sim_benchmark PRIVATE otsv::sim benchmark::benchmark opencv_core)
+
+add_executable(person_benchmark person_benchmark.cc)
+target_link_libraries(person_benchmark PRIVATE otsv::person otsv::sim otsv::io otsv::image benchmark::benchmark
+                      opencv_core)

@@ -87,6 +87,18 @@ void BM_SelectFeatures(benchmark::State& state) {
 }
 BENCHMARK(BM_SelectFeatures);
 
+// Selection inside a person-sized box (80x160 of 320x240), as BSFS tops up its features:
+// G is computed around the mask's bounding box only.
+void BM_SelectFeaturesInBox(benchmark::State& state) {
+  const Scene& s = GetScene();
+  otsv::klt::SelectorOptions sel;
+  sel.max_features = 60;
+  cv::Mat mask = cv::Mat::zeros(s.I.size(), CV_8UC1);
+  mask(cv::Rect(120, 40, 80, 160)).setTo(255);
+  for (auto _ : state) benchmark::DoNotOptimize(otsv::klt::SelectFeatures(s.I, sel, {}, mask));
+}
+BENCHMARK(BM_SelectFeaturesInBox);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "otsv/base/error.h"
 
@@ -145,7 +146,14 @@ Decision DoorsCapability::Process(const Frame& frame) {
       ++tracked;
       // Each door's row, found by (camera, track id): a long drive tracks hundreds of doors.
       const auto [slot, added] = seen_index_.try_emplace({static_cast<int>(c), t.id}, seen_.size());
-      if (added) seen_.push_back({static_cast<int>(c), t.id, frame.seq, frame.seq, frame.t_s, frame.t_s});
+      if (added) {
+        SeenDoor door;
+        door.camera = static_cast<int>(c);
+        door.id = t.id;
+        door.first_seq = door.last_seq = frame.seq;
+        door.first_t_s = door.last_t_s = frame.t_s;
+        seen_.push_back(std::move(door));
+      }
       SeenDoor* it = &seen_[slot->second];
       it->last_seq = frame.seq;
       it->last_t_s = frame.t_s;

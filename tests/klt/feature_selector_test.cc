@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "otsv/image/synthetic.h"
 
@@ -82,6 +84,41 @@ TEST(FeatureSelectorTest, ExistingFeaturesAndMaskAreRespected) {
   const auto masked = SelectFeatures(img, o, {}, mask);
   ASSERT_FALSE(masked.empty());
   for (const auto& f : masked) EXPECT_LT(f.pt.x, 100);
+}
+
+TEST(FeatureSelectorTest, MaskedSelectionEqualsTheWholeImagesCandidatesInsideTheMask) {
+  // With a mask, G is computed only around the mask's bounding box. With no count limit and
+  // no spacing every candidate (a 3x3 maximum above the threshold) is returned, so the
+  // masked result must be exactly the unmasked one restricted to the mask, with the same
+  // eigenvalues: boxes inside the image, touching each edge, and a corner of one pixel.
+  const cv::Mat img = image::MakeSyntheticTexture({240, 180}, 11);
+  SelectorOptions o;
+  o.max_features = 100000;
+  o.min_distance_px = 0;
+  o.border_px = 3;
+  o.min_eigenvalue = 1.0;
+  const auto all = SelectFeatures(img, o);
+  ASSERT_GT(all.size(), 300u);
+  for (const cv::Rect& box : {cv::Rect(60, 40, 70, 90), cv::Rect(0, 0, 50, 40), cv::Rect(190, 130, 50, 50),
+                              cv::Rect(100, 0, 30, 180), cv::Rect(0, 70, 240, 25), cv::Rect(117, 88, 1, 1)}) {
+    cv::Mat mask(img.size(), CV_8UC1, cv::Scalar(0));
+    mask(box).setTo(255);
+    std::vector<std::pair<cv::Point2f, float>> expected;
+    for (const auto& f : all) {
+      if (box.contains(cv::Point(static_cast<int>(f.pt.x), static_cast<int>(f.pt.y)))) {
+        expected.emplace_back(f.pt, f.min_eigenvalue);
+      }
+    }
+    const auto masked = SelectFeatures(img, o, {}, mask);
+    ASSERT_EQ(masked.size(), expected.size()) << box;
+    for (const auto& f : masked) {
+      const auto it = std::find_if(expected.begin(), expected.end(), [&](const auto& e) { return e.first == f.pt; });
+      ASSERT_NE(it, expected.end()) << box << ": " << f.pt << " is not a whole-image candidate";
+      EXPECT_NEAR(f.min_eigenvalue, it->second, 1e-4 * it->second) << box << " at " << f.pt;
+    }
+  }
+  // An empty mask selects nothing.
+  EXPECT_TRUE(SelectFeatures(img, o, {}, cv::Mat::zeros(img.size(), CV_8UC1)).empty());
 }
 
 TEST(FeatureSelectorTest, FlatImageAndStraightEdgeGiveNoFeatures) {

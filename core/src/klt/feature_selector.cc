@@ -71,9 +71,24 @@ std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorO
                                             const cv::Mat& mask) {
   CV_Assert(gray.type() == CV_8UC1);
   CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == gray.size()));
+  // Candidates lie inside the border and, with a mask, inside its bounding box.
+  const int b = std::max(options.border_px, options.window_size / 2);
+  const cv::Rect image(0, 0, gray.cols, gray.rows);
+  const cv::Rect area = mask.empty() ? image : cv::boundingRect(mask);
+  const cv::Rect inner = area & cv::Rect(b, b, gray.cols - 2 * b, gray.rows - 2 * b);
+  if (inner.width <= 0 || inner.height <= 0) return {};
+  // Ours, for speed: G is computed only over `inner` plus a margin, not the whole image (a
+  // person's box is a small part of it). Inside the margin every value is the same as
+  // over the whole image: the Sobel reads the pixels beyond the region (OpenCV filters a
+  // submatrix with its parent's pixels unless told BORDER_ISOLATED), the window sum reaches
+  // window / 2 further and the 3x3 maximum one more; at the image's own edges the border
+  // is replicated exactly as for the whole image.
+  const int margin = options.window_size / 2 + 2;
+  const cv::Rect roi = cv::Rect(inner.x - margin, inner.y - margin, inner.width + 2 * margin,
+                                inner.height + 2 * margin) & image;
   cv::Mat eig;
   // Eq. (A.8) summed over the window and Eq. (A.15)'s smaller eigenvalue, per pixel.
-  cv::cornerMinEigenVal(gray, eig, options.window_size, 3, cv::BORDER_REPLICATE);
+  cv::cornerMinEigenVal(gray(roi), eig, options.window_size, 3, cv::BORDER_REPLICATE);
 
   // Local maxima over 3x3 so that one corner gives one candidate.
   cv::Mat dilated;
@@ -85,15 +100,15 @@ std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorO
     int x, y;
   };
   std::vector<Candidate> candidates;
-  const int b = std::max(options.border_px, options.window_size / 2);
-  for (int y = b; y < gray.rows - b; ++y) {
-    const float* e = eig.ptr<float>(y);
-    const float* d = dilated.ptr<float>(y);
+  for (int y = inner.y; y < inner.y + inner.height; ++y) {
+    const float* e = eig.ptr<float>(y - roi.y);
+    const float* d = dilated.ptr<float>(y - roi.y);
     const unsigned char* m = mask.empty() ? nullptr : mask.ptr<unsigned char>(y);
-    for (int x = b; x < gray.cols - b; ++x) {
+    for (int x = inner.x; x < inner.x + inner.width; ++x) {
       // Eq. (A.14): both eigenvalues above the threshold.
-      if (e[x] > threshold && e[x] >= d[x] && (m == nullptr || m[x] != 0)) {
-        candidates.push_back({e[x], x, y});
+      const float v = e[x - roi.x];
+      if (v > threshold && v >= d[x - roi.x] && (m == nullptr || m[x] != 0)) {
+        candidates.push_back({v, x, y});
       }
     }
   }

@@ -180,7 +180,16 @@ cv::Rect2d BsfsTracker::BoxOf(const std::vector<Feature>& features) const {
 }
 
 void BsfsTracker::ApplyFace() {
-  const std::vector<cv::Rect> faces = face_->Detect(gray_left_);
+  // While tracking, only a face whose centre lies in the person's box is used (below), so
+  // the cascade scans that box and a margin of half its size for faces that reach out of
+  // it (ours, for speed; the whole image otherwise).
+  cv::Rect region(0, 0, gray_left_.cols, gray_left_.rows);
+  if (mode_ == Mode::kTracking) {
+    region = cv::Rect(cv::Rect2d(box_.x - 0.5 * box_.width, box_.y - 0.5 * box_.height, 2 * box_.width,
+                                 2 * box_.height)) &
+             region;
+  }
+  const std::vector<cv::Rect> faces = face_->Detect(gray_left_, region);
   if (faces.empty()) return;
   // The face nearest the person's last position, or the largest one without a person.
   const cv::Rect* best = &faces.front();

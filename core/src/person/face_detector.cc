@@ -51,9 +51,16 @@ FaceDetector::FaceDetector(FaceDetector&&) noexcept = default;
 FaceDetector& FaceDetector::operator=(FaceDetector&&) noexcept = default;
 
 std::vector<cv::Rect> FaceDetector::Detect(const cv::Mat& gray) {
+  return Detect(gray, cv::Rect(0, 0, gray.cols, gray.rows));
+}
+
+std::vector<cv::Rect> FaceDetector::Detect(const cv::Mat& gray, const cv::Rect& region) {
   impl_->faces.clear();
-  impl_->cascade.detectMultiScale(gray, impl_->faces, options_.scale_factor, options_.min_neighbors, 0,
+  const cv::Rect r = region & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (r.width < options_.min_size_px || r.height < options_.min_size_px) return {};
+  impl_->cascade.detectMultiScale(gray(r), impl_->faces, options_.scale_factor, options_.min_neighbors, 0,
                                   cv::Size(options_.min_size_px, options_.min_size_px));
+  for (cv::Rect& f : impl_->faces) f += r.tl();
   return impl_->faces;
 }
 

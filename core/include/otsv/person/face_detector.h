@@ -40,6 +40,9 @@ class FaceDetector {
 
   // Faces in an 8-bit grey image.
   std::vector<cv::Rect> Detect(const cv::Mat& gray);
+  // Faces that lie inside `region` of the image (clipped to it), in image coordinates. The
+  // cascade scans only the region: far cheaper than the whole image for a tracked person.
+  std::vector<cv::Rect> Detect(const cv::Mat& gray, const cv::Rect& region);
   // The body box below `face`, clipped to an image of `size`.
   cv::Rect2d BodyBox(const cv::Rect& face, const cv::Size& size) const;
 

@@ -385,7 +385,35 @@ def pick(columns, *needles):
     return None
 
 
+def plot_door_corridor(figs, folder, summary):
+    """Fig. 5.25's corridor drive: per trial the doors passed, found and the false tracks."""
+    path = os.path.join(folder, "trials.csv")
+    if "detection_rate_corridor" not in summary.get("metrics", {}) or not os.path.exists(path):
+        return
+    trials = read_csv(path)
+    if not trials:
+        return
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(max(4.5, 0.9 * len(trials) + 2.5), 3.2))
+    w = 0.27
+    for k, (col, label, color) in enumerate((("doors_passed", "doors passed", "tab:gray"),
+                                             ("doors_found", "found (tracked)", "tab:green"),
+                                             ("false_tracks", "false tracks", "tab:red"))):
+        ax.bar([i + (k - 1) * w for i in range(len(trials))], [num(r[col]) for r in trials], w, label=label,
+               color=color)
+    ax.set_xticks(range(len(trials)))
+    ax.set_xticklabels([f"trial {r['trial']}\n{num(r['distance_m']):.1f} m" for r in trials], fontsize=7)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7)
+    m = summary["metrics"]
+    figs.save(fig, f"doors_corridor_{folder_name(folder)}", "doors", "Corridor drive (Fig. 5.25)",
+              f"Detection rate {num(m.get('detection_rate_corridor')):.3f} (the dissertation: 1.0), "
+              f"{num(m.get('fp_per_m')):.3f} false tracks per metre (the dissertation: 0.008).",
+              [(folder, summary)])
+
+
 def plot_doors(figs, folder, summary):
+    plot_door_corridor(figs, folder, summary)
     rocs = sorted(f for f in os.listdir(folder) if f.startswith("roc_") and f.endswith(".csv"))
     if rocs:
         plt = figs.plt
@@ -442,12 +470,17 @@ def plot_doors(figs, folder, summary):
                   [(folder, summary)])
 
 
-# ---- person following (issue 6) --------------------------------------------------------
-# Extension point: until the person eval lands, its OTB-style metrics are drawn from
-# summary.json's keys precision_20px_<tracker> and success_auc_<tracker> (issue 6);
-# precision and success curves can be added here once their CSV is fixed.
+# ---- person following (Ch. 4, issue 6) ------------------------------------------------
 
-def plot_person(figs, folder, summary):
+PERSON_COLORS = {"bsfs": "tab:blue", "bsfs_auto": "tab:cyan", "camshift": "tab:gray", "kcf": "tab:orange",
+                 "csrt": "tab:green", "struck": "tab:purple", "meem": "tab:brown", "muster": "tab:pink"}
+
+
+def folder_name(folder):
+    return safe_name(os.path.basename(os.path.normpath(folder)))
+
+
+def plot_person_scores(figs, folder, summary):
     metrics = summary.get("metrics", {})
     trackers = sorted({k[len("precision_20px_"):] for k in metrics if k.startswith("precision_20px_")} |
                       {k[len("success_auc_"):] for k in metrics if k.startswith("success_auc_")})
@@ -465,9 +498,160 @@ def plot_person(figs, folder, summary):
     ax.set_ylim(0, 1.02)
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8)
-    figs.save(fig, f"person_otb_{safe_name(os.path.basename(os.path.normpath(folder)))}", "person",
-              "Person tracking: OTB precision and success", "Precision at 20 px and success AUC per tracker.",
+    figs.save(fig, f"person_scores_{folder_name(folder)}", "person", "Person tracking: precision and success",
+              "Precision at 20 px and success AUC per tracker (OTB one-pass: every tracker from the first true box).",
               [(folder, summary)])
+
+
+def plot_person_curves(figs, folder, summary):
+    """OTB precision plot (share of frames with centre error <= t) and success plot (share
+    with IoU > t) per tracker, from frames.csv."""
+    path = os.path.join(folder, "frames.csv")
+    if not os.path.exists(path):
+        return
+    rows = read_csv(path)
+    for col in ("sequence", "tracker", "centre_error_px", "iou"):
+        if rows and col not in rows[0]:
+            figs.warn(f"{path}: no column '{col}'; precision and success plots not drawn")
+            return
+    by_seq = {}
+    for r in rows:
+        by_seq.setdefault(r["sequence"], {}).setdefault(r["tracker"], []).append(
+            (num(r["centre_error_px"]), num(r["iou"])))
+    plt = figs.plt
+    for seq, trackers in sorted(by_seq.items()):
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.6))
+        ts = [0.5 * k for k in range(101)]
+        us = [0.01 * k for k in range(101)]
+        for name, pts in sorted(trackers.items()):
+            n = len(pts)
+            # A lost target (no box) counts as an infinite error and zero overlap.
+            err = [e if not math.isnan(e) else math.inf for e, _ in pts]
+            iou = [o if not math.isnan(o) else 0.0 for _, o in pts]
+            prec = [sum(1 for e in err if e <= t) / n for t in ts]
+            succ = [sum(1 for o in iou if o > u) / n for u in us]
+            auc = sum(sum(1 for o in iou if o > 0.05 * k) / n for k in range(21)) / 21
+            color = PERSON_COLORS.get(name)
+            ax1.plot(ts, prec, lw=1.4, color=color, label=f"{name} [{prec[40]:.3f}]")
+            ax2.plot(us, succ, lw=1.4, color=color, label=f"{name} [{auc:.3f}]")
+        ax1.axvline(20, color="black", lw=0.6, ls=":")
+        ax1.set_xlabel("centre error threshold (px)")
+        ax1.set_ylabel("share of frames")
+        ax1.set_title("precision (at 20 px)", fontsize=9)
+        ax2.set_xlabel("overlap (IoU) threshold")
+        ax2.set_title("success (AUC)", fontsize=9)
+        for ax in (ax1, ax2):
+            ax.set_ylim(0, 1.02)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="lower left" if ax is ax2 else "lower right")
+        figs.save(fig, f"person_curves_{folder_name(folder)}_{safe_name(seq)}", "person",
+                  f"Precision and success plots, {seq}",
+                  "OTB one-pass evaluation: the share of frames within each centre-error threshold, and above each "
+                  "overlap threshold; the legend gives precision at 20 px and the success AUC.",
+                  [(folder, summary)])
+
+
+def plot_person_examples(figs, folder, summary):
+    """Four frames of the stereo sequence (left image) with the true box and each tracker's."""
+    seq = summary.get("config", {}).get("seq")
+    frames_path = os.path.join(folder, "frames.csv")
+    if not isinstance(seq, str) or not os.path.exists(frames_path):
+        return
+    seq_frames, truth_path = os.path.join(seq, "frames.csv"), os.path.join(seq, "person.csv")
+    if not (os.path.exists(seq_frames) and os.path.exists(truth_path)):
+        figs.warn(f"{folder}: the sequence {seq} is not there; no example frames")
+        return
+    images = [r.get("image_left", "") for r in read_csv(seq_frames)]
+    truth = read_csv(truth_path)
+    first = int(num(summary.get("metrics", {}).get("first_frame", 0)) or 0)
+    boxes = {}
+    for r in read_csv(frames_path):
+        boxes.setdefault(int(num(r["frame"])), []).append(
+            (r["tracker"], num(r["x"]), num(r["y"]), num(r["w"]), num(r["h"])))
+    if not boxes:
+        return
+    last = max(boxes)
+    picks = sorted({round(last * f) for f in (0.1, 0.4, 0.7, 1.0)})
+    import matplotlib.image as mpimg
+    from matplotlib.patches import Rectangle
+    plt = figs.plt
+    fig, axes = plt.subplots(1, len(picks), figsize=(3.0 * len(picks), 2.6))
+    axes = axes if len(picks) > 1 else [axes]
+    for ax, k in zip(axes, picks):
+        i = k + first
+        if i >= len(images) or i >= len(truth):
+            continue
+        try:
+            img = mpimg.imread(os.path.join(seq, images[i]))
+        except (OSError, ValueError, SyntaxError) as e:
+            figs.warn(f"{seq}/{images[i]}: {e}; no example frames")
+            plt.close(fig)
+            return
+        ax.imshow(img, cmap="gray" if img.ndim == 2 else None)
+        g = truth[i]
+        gx, gy, gw, gh = (num(g[c]) for c in ("box_left_x_px", "box_left_y_px", "box_left_w_px", "box_left_h_px"))
+        if gw > 0 and gh > 0:
+            ax.add_patch(Rectangle((gx, gy), gw, gh, fill=False, lw=2.0, ec="lime", ls="--", label="truth"))
+        for name, x, y, w, h in boxes.get(k, []):
+            if w > 0 and h > 0:
+                ax.add_patch(Rectangle((x, y), w, h, fill=False, lw=1.2, ec=PERSON_COLORS.get(name, "white"),
+                                       label=name))
+        ax.set_title(f"frame {k}", fontsize=8)
+        ax.set_axis_off()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=max(1, len(labels)), frameon=False)
+    figs.save(fig, f"person_examples_{folder_name(folder)}", "person", "Example frames with boxes",
+              "Left images of the sequence: the true box (dashed green) and each tracker's box.",
+              [(folder, summary)])
+
+
+def plot_person_trials(figs, folder, summary):
+    """The closed loop of Sec. 4.5: time followed per trial, and the distance to the person."""
+    path = os.path.join(folder, "trials.csv")
+    if not os.path.exists(path) or "trials_succeeded" not in summary.get("metrics", {}):
+        return
+    trials = read_csv(path)
+    if not trials:
+        return
+    config = summary.get("config", {})
+    duration = num(config.get("duration_s"))
+    limit = num(config.get("follow_distance_m"))
+    plt = figs.plt
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.0, 3.6), gridspec_kw={"width_ratios": [1, 1.6]})
+    names = [f"{r['trial']}\n{r['shirt']}\n{r['speed_mps']}" for r in trials]
+    ok = [r["succeeded"] in ("1", "true") for r in trials]
+    ax1.bar(range(len(trials)), [num(r["time_followed_s"]) for r in trials],
+            color=["tab:green" if o else "tab:red" for o in ok])
+    if not math.isnan(duration):
+        ax1.axhline(duration, color="black", lw=0.8, ls=":")
+    ax1.set_xticks(range(len(trials)))
+    ax1.set_xticklabels(names, fontsize=6)
+    ax1.set_ylabel("time followed (s)")
+    ax1.set_title(f"{sum(ok)} of {len(trials)} followed to the end (green)", fontsize=9)
+    for r in trials:
+        trial_csv = os.path.join(folder, f"trial_{int(num(r['trial'])):02d}.csv")
+        if not os.path.exists(trial_csv):
+            continue
+        rows = read_csv(trial_csv)
+        if rows and "distance_m" in rows[0]:
+            ax2.plot([num(x["t_s"]) for x in rows], [num(x["distance_m"]) for x in rows], lw=0.8,
+                     label=f"trial {r['trial']}")
+    if not math.isnan(limit):
+        ax2.axhline(limit, color="black", lw=0.8, ls=":")
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("distance to the person (m)")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=6, ncol=2)
+    figs.save(fig, f"person_trials_{folder_name(folder)}", "person", "Closed-loop person following (Sec. 4.5)",
+              "Left: time each trial followed its person (dotted: the trial's length). Right: the robot's distance "
+              "to the person (dotted: the success limit).", [(folder, summary)])
+
+
+def plot_person(figs, folder, summary):
+    plot_person_scores(figs, folder, summary)
+    plot_person_curves(figs, folder, summary)
+    plot_person_examples(figs, folder, summary)
+    plot_person_trials(figs, folder, summary)
 
 
 def main(argv):

@@ -242,8 +242,90 @@ void AppendKltTable(const std::vector<const ReportInput*>& inputs, std::string* 
   AppendRows({"folder", "condition", "ours", "OpenCV"}, rows, better, html);
 }
 
-// The kind's headline table; kinds without one (doors and person until their evals land:
-// the extension point) show their CSVs in the folder sections only.
+// Person tracking (Sec. 4.5, issue 6): every tracker's OTB-style scores per sequence, the
+// best precision at 20 px of a sequence in bold.
+void AppendPersonTrackerTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "trackers.csv");
+    if (t == nullptr) continue;
+    std::map<std::string, double> best;  // sequence -> best precision at 20 px
+    for (const auto& row : t->rows) {
+      double& b = best.try_emplace(Column(*t, row, "sequence"), -1.0).first->second;
+      b = std::max(b, ToDouble(Column(*t, row, "precision_20px")));
+    }
+    for (const auto& row : t->rows) {
+      const std::string p20 = Column(*t, row, "precision_20px");
+      rows.push_back({in->name, Column(*t, row, "sequence"), Column(*t, row, "tracker"), p20,
+                      Column(*t, row, "precision_50px"), Column(*t, row, "success_auc"),
+                      Column(*t, row, "frames_until_lost") + "/" + Column(*t, row, "frames"), Column(*t, row, "fps")});
+      std::vector<bool> bold(rows.back().size(), false);
+      bold[3] = ToDouble(p20) >= best[Column(*t, row, "sequence")];
+      better.push_back(std::move(bold));
+    }
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Trackers on each sequence, from its first true box (bsfs_auto: BSFS with no box; the best "
+           "precision at 20 px in bold)</h3>\n";
+  AppendRows({"folder", "sequence", "tracker", "precision 20 px", "precision 50 px", "success AUC",
+              "frames until lost", "frames/s"},
+             rows, better, html);
+}
+
+// The closed loop of Sec. 4.5: each trial's person and outcome (the dissertation: 9 of 10
+// trials on its robot).
+void AppendPersonTrialTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  std::string totals;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "trials.csv");
+    if (t == nullptr || !in->summary.metrics.contains("trials_succeeded")) continue;
+    int succeeded = 0;
+    for (const auto& row : t->rows) {
+      const bool ok = Column(*t, row, "succeeded") == "1" || Column(*t, row, "succeeded") == "true";
+      succeeded += ok ? 1 : 0;
+      rows.push_back({in->name, Column(*t, row, "trial"), Column(*t, row, "shirt"), Column(*t, row, "speed_mps"),
+                      ok ? "yes" : "no", Column(*t, row, "time_followed_s"), Column(*t, row, "failure")});
+      better.push_back({false, false, false, false, ok, false, false});
+    }
+    const nlohmann::json& c = in->summary.config;
+    const std::string duration = c.contains("duration_s") && c["duration_s"].is_number()
+                                     ? eval::FormatNumber(c["duration_s"].get<double>(), 4) + " s"
+                                     : "the trial's";
+    totals += fmt::format("<p>{}: <b>{} of {}</b> trials followed to the end of {} (the dissertation: 9 of 10 on "
+                          "its robot).</p>\n",
+                          EscapeHtml(in->name), succeeded, t->rows.size(), duration);
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Closed-loop trials in the simulator (Sec. 4.5)</h3>\n" + totals;
+  AppendRows({"folder", "trial", "shirt", "speed (m/s)", "followed to the end", "time followed (s)", "failure"}, rows,
+             better, html);
+}
+
+// The corridor drive of Fig. 5.25 beside the dissertation's figures (every door found,
+// 0.008 false positives per metre driven).
+void AppendCorridorTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  for (const ReportInput* in : inputs) {
+    const nlohmann::json& m = in->summary.metrics;
+    if (!m.contains("detection_rate_corridor")) continue;
+    auto number = [&](const char* key) {
+      return m.contains(key) && m[key].is_number() ? eval::FormatNumber(m[key].get<double>(), 4) : std::string("-");
+    };
+    rows.push_back({in->name, number("trials"), number("doors_found") + "/" + number("doors_passed"),
+                    number("detection_rate_corridor"), "1", number("false_tracks"), number("distance_m"),
+                    number("fp_per_m"), "0.008"});
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Corridor drive, doors detected and tracked (Fig. 5.25)</h3>\n";
+  AppendRows({"folder", "trials", "doors found", "detection rate", "dissertation", "false tracks", "distance (m)",
+              "false per m", "dissertation"},
+             rows, {}, html);
+}
+
+// The kind's headline table; kinds without one show their CSVs in the folder sections only.
 void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& inputs, std::string* html) {
   switch (kind) {
     case EvalKind::kPathfollowSim: AppendTable31(inputs, html); break;
@@ -256,8 +338,12 @@ void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& i
           AppendRows(t->header, t->rows, {}, html);
         }
       }
+      AppendCorridorTable(inputs, html);
       break;
     case EvalKind::kPerson:
+      AppendPersonTrackerTable(inputs, html);
+      AppendPersonTrialTable(inputs, html);
+      break;
     case EvalKind::kOther: break;
   }
 }

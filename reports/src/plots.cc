@@ -100,9 +100,11 @@ EvalKind DetectKind(const ReportInput& input) {
   const bool roc = std::any_of(input.csv_files.begin(), input.csv_files.end(), [](const ReportCsv& c) {
     return c.file_name.rfind("roc_", 0) == 0;
   });
-  if (roc || HasCsv(input, "table_5_1.csv")) return EvalKind::kDoors;
-  if (HasMetricPrefix(input.summary.metrics, "precision_20px_") ||
-      HasMetricPrefix(input.summary.metrics, "success_auc_")) {
+  const nlohmann::json& m = input.summary.metrics;
+  const bool corridor = HasCsv(input, "tracks.csv") && m.is_object() && m.contains("detection_rate_corridor");
+  if (roc || HasCsv(input, "table_5_1.csv") || corridor) return EvalKind::kDoors;
+  const bool person_trials = HasCsv(input, "trials.csv") && m.is_object() && m.contains("trials_succeeded");
+  if (HasMetricPrefix(m, "precision_20px_") || HasMetricPrefix(m, "success_auc_") || person_trials) {
     return EvalKind::kPerson;
   }
   return EvalKind::kOther;

@@ -2,7 +2,7 @@
 # the shard/merge identities and the metric regression checker.
 otsv_add_test(report_plots_test
   SOURCES report_plots_test.cc
-  DEPS otsv::reports)
+  DEPS otsv::reports opencv_imgcodecs opencv_core)
 target_compile_definitions(report_plots_test PRIVATE OTSV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 otsv_add_test(shard_merge_test
   SOURCES shard_merge_test.cc

@@ -2,6 +2,8 @@
 // with known content, and the page that embeds them (or says they were skipped).
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -151,6 +153,83 @@ TEST_F(ReportPlotsTest, DrawsTheExpectedFiguresAndThePageEmbedsThem) {
   EXPECT_NE(html.find("<td class=\"num\">0.5</td><td class=\"num better\">0.3</td>"), std::string::npos);
   // KLT headline: ours beside OpenCV at gain 0.5.
   EXPECT_NE(html.find("<td>gain_0.5</td><td class=\"num better\">0.9</td><td class=\"num\">0.2</td>"),
+            std::string::npos);
+}
+
+// Person folders (issue 6): an open-loop eval on a four-frame stereo sequence whose
+// centre errors are known, and a closed loop of two trials; and the corridor drive of the
+// door eval (Fig. 5.25).
+TEST_F(ReportPlotsTest, PersonAndCorridorFoldersGiveTheirTablesAndFigures) {
+  if (!HaveMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed for /usr/bin/python3; skipping";
+  std::string seq_frames = "t_ns,image_left,image_right\n";
+  std::string truth = "t_ns,box_left_x_px,box_left_y_px,box_left_w_px,box_left_h_px\n";
+  for (int k = 0; k < 4; ++k) {
+    const std::string name = "frames/left/00000" + std::to_string(k) + ".png";
+    fs::create_directories(dir_ / "seq/frames/left");
+    ASSERT_TRUE(cv::imwrite((dir_ / "seq" / name).string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * k, 90, 160))));
+    seq_frames += std::to_string(k) + "," + name + "," + name + "\n";
+    truth += std::to_string(k) + ",20,10,20,30\n";
+  }
+  Write("seq/frames.csv", seq_frames);
+  Write("seq/person.csv", truth);
+  // BSFS within 20 px in 3 of 4 frames, KCF in 1 of 4.
+  Write("person_seq/summary.json", R"({"metrics": {"precision_20px_bsfs": 0.75, "precision_20px_kcf": 0.25,
+      "success_auc_bsfs": 0.6, "success_auc_kcf": 0.3, "first_frame": 0}, "timing": {},
+      "config": {"mode": "seq", "command": "otsv eval person --seq seq", "seq": ")" + (dir_ / "seq").string() + "\"}}");
+  std::string frames = "sequence,frame,tracker,x,y,w,h,centre_error_px,iou\n";
+  const double bsfs[] = {0, 10, 30, 5}, kcf[] = {0, 25, 30, 40};
+  for (int k = 0; k < 4; ++k) {
+    frames += "seq," + std::to_string(k) + ",bsfs,20,10,20,30," + std::to_string(bsfs[k]) + ",0.8\n";
+    frames += "seq," + std::to_string(k) + ",kcf,22,12,20,30," + std::to_string(kcf[k]) + ",0.4\n";
+  }
+  Write("person_seq/frames.csv", frames);
+  Write("person_seq/trackers.csv",
+        "sequence,tracker,frames,precision_20px,precision_50px,success_auc,frames_until_lost,mean_centre_error_px,"
+        "fps,fps_source\nseq,bsfs,4,0.75,1,0.6,4,11.25,400,measured\nseq,kcf,4,0.25,1,0.3,4,23.75,300,measured\n");
+  Write("person_sim/summary.json", R"({"metrics": {"trials": 2, "trials_succeeded": 1}, "timing": {},
+      "config": {"mode": "sim", "command": "otsv eval person --sim person_follow --trials 2", "duration_s": 300,
+      "follow_distance_m": 4}})");
+  Write("person_sim/trials.csv",
+        "trial,person,shirt,speed_mps,succeeded,time_followed_s,failure\n0,0,white,0.5,1,300,\n"
+        "1,5,background,0.8,0,9.5,lost\n");
+  Write("person_sim/trial_00.csv", "t_s,distance_m\n0,1.7\n150,2.5\n300,2.0\n");
+  Write("person_sim/trial_01.csv", "t_s,distance_m\n0,1.7\n9.5,4.5\n");
+  Write("corridor/summary.json", R"({"metrics": {"trials": 1, "doors_passed": 4, "doors_found": 2,
+      "detection_rate_corridor": 0.5, "false_tracks": 3, "distance_m": 12, "fp_per_m": 0.25}, "timing": {},
+      "config": {"command": "otsv eval doors --sim corridor_doors --trials 1"}})");
+  Write("corridor/trials.csv", "trial,seed,frames,distance_m,doors_passed,doors_found,detection_rate,tracks,"
+                               "false_tracks,fp_per_m\n0,1,300,12,4,2,0.5,5,3,0.25\n");
+  Write("corridor/tracks.csv", "trial,camera,track,frames_tracked,true_door,frames_matched\n0,0,1,20,3,18\n");
+  const auto inputs = Inputs({dir_ / "person_seq", dir_ / "person_sim", dir_ / "corridor"});
+  EXPECT_EQ(DetectKind(inputs[0]), EvalKind::kPerson);
+  EXPECT_EQ(DetectKind(inputs[1]), EvalKind::kPerson);
+  EXPECT_EQ(DetectKind(inputs[2]), EvalKind::kDoors);
+
+  const fs::path out = dir_ / "report";
+  fs::create_directories(out);
+  const PlotResult plots = RunPlots(inputs, out, Options());
+  EXPECT_TRUE(plots.warnings.empty()) << plots.warnings.front();
+  std::vector<std::string> files;
+  for (const Figure& f : plots.figures) {
+    files.push_back(f.file);
+    EXPECT_TRUE(IsPng(out / f.file)) << f.file;
+  }
+  const std::vector<std::string> expected = {
+      "figures/doors_corridor_corridor.png", "figures/person_scores_person_seq.png",
+      "figures/person_curves_person_seq_seq.png", "figures/person_examples_person_seq.png",
+      "figures/person_trials_person_sim.png"};
+  EXPECT_EQ(files, expected);
+
+  const std::string html = RenderHtmlReport(inputs, {}, plots);
+  // The tracker table, the best precision of the sequence in bold.
+  EXPECT_NE(html.find("<td>bsfs</td><td class=\"num better\">0.75</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>kcf</td><td class=\"num\">0.25</td>"), std::string::npos);
+  // The closed loop's outcome beside the dissertation's.
+  EXPECT_NE(html.find("<b>1 of 2</b> trials followed to the end of 300 s (the dissertation: 9 of 10"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>background</td><td class=\"num\">0.8</td><td>no</td>"), std::string::npos);
+  // The corridor beside Fig. 5.25's figures.
+  EXPECT_NE(html.find("<td>corridor</td><td class=\"num\">1</td><td>2/4</td><td class=\"num\">0.5</td>"),
             std::string::npos);
 }
 

@@ -210,10 +210,12 @@ PersonState Person::StateAt(double t_s) const {
   double laps_m = 0;
   const bool before = t < 0;
   if (before) t = 0;
+  bool later_lap = false;
   if (options_.loop && pass_s_ > 0 && t >= pass_s_) {
     const double lap = std::floor(t / pass_s_);
     t -= lap * pass_s_;
     laps_m = lap * path_m_;
+    later_lap = true;
   }
   if (!options_.loop && t >= pass_s_) t = pass_s_;
   // The leg at t (the last one at the end of a pass).
@@ -221,7 +223,9 @@ PersonState Person::StateAt(double t_s) const {
   while (i + 1 < legs_.size() && t >= legs_[i].t1_s) ++i;
   const Leg& leg = legs_[i];
   const std::size_t n = legs_.size();
-  const bool has_prev = i > 0 || options_.loop;
+  // The first pass starts in the first stop's own heading; later passes arrive there by the
+  // loop's closing leg.
+  const bool has_prev = i > 0 || (options_.loop && later_lap);
   const bool has_next = i + 1 < n || options_.loop;
   const Leg& prev = legs_[i > 0 ? i - 1 : n - 1];
   const Leg& next = legs_[i + 1 < n ? i + 1 : 0];

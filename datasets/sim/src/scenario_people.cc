@@ -150,8 +150,8 @@ Shirt PersonFollowShirt(int person) {
 }
 
 // The hall is 36 m x 26 m (x -3..33, y -3..23), 5 m high. The person's serpentine runs in
-// five lanes 24 m long and 4 m apart (y = 2, 6, ..., 18), there and back, again and again:
-// 136 m each way. Stops: at the start the person stands facing the robot (Sec. 4.5: "to
+// five lanes 24 m long and 4 m apart (y = 2, 6, ..., 18), then round the hall's edge to
+// the start and again: 193 m a round. Stops: at the start the person stands facing the robot (Sec. 4.5: "to
 // initialize, the person faced the robot"), then, by person, turns round to face it at
 // lane middles (often), at every other lane end (occasionally) or only at the far end
 // (rarely), and stands still (not turned) at some corners, where BSFS must wait (Fig. 4.5).
@@ -234,12 +234,15 @@ PersonFollowScenario MakePersonFollowScenario(const PersonFollowOptions& o, std:
   }
   PersonOptions p;
   p.path = forth;
-  // And back the same way (without the start's wait), then round again.
-  for (int i = static_cast<int>(forth.size()) - 2; i >= 0; --i) {
-    PathWaypoint wp = forth[static_cast<std::size_t>(i)];
-    if (i == 0) wp.stop_s = 0, wp.turn_round = false;
-    p.path.push_back(wp);
-  }
+  // Then round the hall's edge back to the start (east side, south side, west side) and
+  // the serpentine again. Not back along the lanes: that path would turn the person round
+  // and walk them straight at (and through) the robot following them, which no one does.
+  const double x_end = forth.back().x_m;  // the last lane's end (x = 27: five lanes)
+  p.path.push_back(Wp(x_end + 3.5, forth.back().y_m, 0.0));
+  p.path.push_back(Wp(x_end + 3.5, -0.5, 0.0));
+  p.path.push_back(Wp(0.5, -0.5, 0.0));
+  p.path.push_back(Wp(0.5, forth.front().y_m, 0.0));
+  p.path.push_back(Wp(forth.front().x_m, forth.front().y_m, 0.0));
   // The last waypoint repeats the first; the loop goes on from there.
   p.speed_mps = o.speed_mps;
   p.loop = true;

@@ -34,6 +34,8 @@ bool BsfsOptions::Check(std::string* error) const {
     return fail("intervals must be >= 1 frame");
   }
   if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
+  if (disparity_prior_frames < 0) return fail("disparity_prior_frames must be >= 0");
+  if (!(top_up_max_share > 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share > 0 and top_up_reach_px >= 0 required");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (use_face && !face.Check(error)) return false;
   return true;
@@ -215,6 +217,7 @@ void BsfsTracker::ApplyFace() {
       if (!stereo_input_ || std::abs(f.d - d) <= eps) agree.push_back(f);
     }
     person_d_ = d;
+    person_d_frame_ = frame_;
     person_x_ = body_box_->x + 0.5 * body_box_->width;
     if (static_cast<int>(agree.size()) >= options_.detect_min_features) {
       const cv::Rect2d box = *body_box_;
@@ -230,6 +233,7 @@ void BsfsTracker::StartTracking(std::vector<Feature> features, const cv::Rect2d&
   person_x_ = box.x + 0.5 * box.width;
   track_start_count_ = static_cast<int>(person_.size());
   person_d_ = MedianDisparity(person_);
+  person_d_frame_ = frame_;
   box_d_ = *person_d_;
   box_size_ = box.size();
   mode_ = Mode::kTracking;
@@ -257,7 +261,8 @@ void BsfsTracker::DetectStep() {
       }
       SegmentationInput in;
       in.motions = motions;
-      in.person_disparity_px = person_d_;
+      const bool fresh = frame_ - person_d_frame_ <= options_.disparity_prior_frames;
+      in.person_disparity_px = fresh ? person_d_ : std::nullopt;
       in.previous_x_px = person_d_ ? person_x_ : 0.5 * gray_left_.cols;
       const SegmentationResult seg = SegmentPerson(in, options_.segmentation);
       std::vector<Feature> person;
@@ -388,7 +393,10 @@ void BsfsTracker::TrackStep() {
     ResetDetection();
     return;
   }
-  if (stereo_input_) person_d_ = MedianDisparity(person_);
+  if (stereo_input_) {
+    person_d_ = MedianDisparity(person_);
+    person_d_frame_ = frame_;
+  }
   {
     double cx = box_.x + 0.5 * box_.width + Quantile(dx, 0.5);
     const double cy = box_.y + 0.5 * box_.height + Quantile(dy, 0.5);
@@ -406,14 +414,20 @@ void BsfsTracker::TrackStep() {
   person_x_ = box.x + 0.5 * box.width;
   if (options_.top_up && frame_ % options_.top_up_interval == 0 &&
       static_cast<int>(person_.size()) < options_.max_person_features) {
-    const cv::Rect2d inner = box & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
+    const cv::Rect2d extent = BoxOf(person_);
+    const double r = options_.top_up_reach_px;
+    const cv::Rect2d reach(extent.x - r, extent.y - r, extent.width + 2 * r, extent.height + 2 * r);
+    const cv::Rect2d inner = box & reach & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
     if (inner.area() >= 1) {
       cv::Mat mask = cv::Mat::zeros(gray_left_.size(), CV_8UC1);
       mask(cv::Rect(inner)).setTo(255);
       std::vector<cv::Point2f> existing;
       for (const Feature& f : person_) existing.push_back(f.pt);
+      const std::size_t limit = std::min<std::size_t>(
+          static_cast<std::size_t>(options_.max_person_features),
+          person_.size() + static_cast<std::size_t>(std::ceil(options_.top_up_max_share * person_.size())));
       for (const Feature& f : SelectAndMatch(options_.top_up_selector, mask, existing)) {
-        if (static_cast<int>(person_.size()) >= options_.max_person_features) break;
+        if (person_.size() >= limit) break;
         if (stereo_input_ && std::abs(f.d - *person_d_) > 0.5 * eps) continue;
         person_.push_back(f);
       }

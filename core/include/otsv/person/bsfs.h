@@ -69,6 +69,11 @@ struct BsfsOptions {
   int reacquire_frames = 90;
   double reacquire_radius_px = 60.0;
   double reacquire_gate_fraction = 0.5;  // |d - d~| <= this * d~
+  // Ours: detection gates by the person's disparity d~ (step 1 of Sec. 4.3) only within this
+  // many frames of d~'s last update (by the tracker or a face). After that d~ is stale (a
+  // person walking away from a stopped robot leaves it within a second) and detection
+  // searches every disparity, as at the start.
+  int disparity_prior_frames = 30;
   // Person features needed to leave detection for tracking ("exceeds a threshold").
   int detect_min_features = 12;
   // Tracking gives up below this many features ("a significant number ... lost").
@@ -80,6 +85,12 @@ struct BsfsOptions {
   bool top_up = true;
   int top_up_interval = 2;
   int max_person_features = 80;
+  // A top-up adds at most this share of the features already kept, and only near them:
+  // within top_up_reach_px of their trimmed extent (inside the box). Else an object at
+  // the person's depth entering the box (a pillar passed, another walker) outnumbers the
+  // person's features at once and takes the box over.
+  double top_up_max_share = 0.5;
+  double top_up_reach_px = 12.0;
   // Tracking mode: keep only the features that follow the dominant affine motion of the
   // person's features (step 3 of Sec. 4.3 applied while tracking); for one camera, where no
   // disparity gate exists. Tolerance in pixels (legs and arms move unlike the torso).
@@ -186,6 +197,7 @@ class BsfsTracker {
   int lost_frame_ = -1000000;  // the frame tracking was last lost
   int track_start_count_ = 0;
   std::optional<double> person_d_;
+  int person_d_frame_ = -1000000;  // the frame person_d_ was last set
   double person_x_ = 0.0;
   bool face_seen_ = false;
   bool face_started_ = false;  // this frame's face started tracking

@@ -35,7 +35,7 @@ bool BsfsOptions::Check(std::string* error) const {
   }
   if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
   if (disparity_prior_frames < 0) return fail("disparity_prior_frames must be >= 0");
-  if (!(top_up_max_share > 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share > 0 and top_up_reach_px >= 0 required");
+  if (!(top_up_max_share >= 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share and top_up_reach_px must be >= 0");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (use_face && !face.Check(error)) return false;
   return true;
@@ -423,9 +423,11 @@ void BsfsTracker::TrackStep() {
       mask(cv::Rect(inner)).setTo(255);
       std::vector<cv::Point2f> existing;
       for (const Feature& f : person_) existing.push_back(f.pt);
-      const std::size_t limit = std::min<std::size_t>(
-          static_cast<std::size_t>(options_.max_person_features),
-          person_.size() + static_cast<std::size_t>(std::ceil(options_.top_up_max_share * person_.size())));
+      std::size_t limit = static_cast<std::size_t>(options_.max_person_features);
+      if (options_.top_up_max_share > 0) {
+        limit = std::min(limit, person_.size() + static_cast<std::size_t>(
+                                                     std::ceil(options_.top_up_max_share * person_.size())));
+      }
       for (const Feature& f : SelectAndMatch(options_.top_up_selector, mask, existing)) {
         if (person_.size() >= limit) break;
         if (stereo_input_ && std::abs(f.d - *person_d_) > 0.5 * eps) continue;

@@ -85,10 +85,10 @@ struct BsfsOptions {
   bool top_up = true;
   int top_up_interval = 2;
   int max_person_features = 80;
-  // A top-up adds at most this share of the features already kept, and only near them:
-  // within top_up_reach_px of their trimmed extent (inside the box). Else an object at
-  // the person's depth entering the box (a pillar passed, another walker) outnumbers the
-  // person's features at once and takes the box over.
+  // A top-up adds at most this share of the features already kept (0: no cap), and only
+  // near them: within top_up_reach_px of their trimmed extent (inside the box). Else an
+  // object at the person's depth entering the box (a pillar passed, another walker)
+  // outnumbers the person's features at once and takes the box over.
   double top_up_max_share = 0.5;
   double top_up_reach_px = 12.0;
   // Tracking mode: keep only the features that follow the dominant affine motion of the

@@ -46,6 +46,9 @@ struct PersonOtbOptions {
     o.top_up_selector.min_distance_px = 3.0;
     o.top_up_selector.min_eigenvalue = 5.0;
     o.top_up_selector.border_px = 4;
+    // No cap on a top-up's new features: the motion check drops an intruder's, and the
+    // cap halved Couple's precision (0.643 to 0.150).
+    o.top_up_max_share = 0;
     return o;
   }();
   std::vector<std::string> baselines = PersonBaselineNames();

@@ -3,6 +3,7 @@
 add_executable(otsv
   main.cc
   bench_commands.cc
+  calib_commands.cc
   doors_commands.cc
   eval_commands.cc
   merge_command.cc

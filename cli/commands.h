@@ -43,6 +43,7 @@ void AddRunCommands(CLI::App* app, CommandTable* table);
 void AddSimCommands(CLI::App* app, CommandTable* table);
 void AddBenchCommands(CLI::App* app, CommandTable* table);
 void AddReportCommand(CLI::App* app, CommandTable* table);
+void AddCalibCommands(CLI::App* app, CommandTable* table);
 void AddVersionCommand(CLI::App* app, CommandTable* table);
 void AddSimDoorsDbCommand(CLI::App* sim, CommandTable* table);
 void AddSimPersonCommand(CLI::App* sim, CommandTable* table);

@@ -97,6 +97,7 @@ int Main(int argc, char** argv) {
   AddRunCommands(&app, &table);
   AddSimCommands(&app, &table);
   AddBenchCommands(&app, &table);
+  AddCalibCommands(&app, &table);
   AddReportCommand(&app, &table);
   AddVersionCommand(&app, &table);
   // After the subcommands, which would otherwise inherit it.

@@ -172,6 +172,9 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
       ->check(CLI::IsMember({"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}))
       ->capture_default_str();
   d->add_option("--weights", doors->options.door_weights, "Door weights JSON (otsv train doors); default: the shipped");
+  d->add_option("--floor-calib", doors->options.floor_calibrations,
+                "Floor calibration of each camera in order (otsv calib floor): doors.csv gets the doors' floor "
+                "positions in its frame");
   d->add_option("--confirm-frames", doors->options.door_tracker.confirm_frames,
                 "T: detections in a row before a door is tracked")
       ->capture_default_str();

@@ -9,6 +9,7 @@
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/doors/floor_calibration.h"
 #include "otsv/doors/default_weights.h"
 #include "otsv/doors/weights.h"
 #include "otsv/io/teach_db.h"
@@ -383,9 +384,24 @@ RunResult RunDoors(const RunOptions& o) {
   }
   Assembly a = Assemble(o, Mode::kDoors, o.max_frames);
   const io::RunInfo info = a.source->Info();
-  if (a.sim != nullptr) {
-    for (const io::CameraInfo& c : info.cameras) {
+  if (o.floor_calibrations.size() > info.cameras.size()) {
+    throw InputError(fmt::format("--floor-calib: {} calibrations for {} camera(s)", o.floor_calibrations.size(),
+                                 info.cameras.size()));
+  }
+  for (std::size_t i = 0; i < info.cameras.size(); ++i) {
+    const io::CameraInfo& c = info.cameras[i];
+    if (i < o.floor_calibrations.size()) {
+      const doors::FloorCalibrationFile f = doors::ReadFloorCalibration(o.floor_calibrations[i]);
+      if (f.image_width_px != c.width_px || f.image_height_px != c.height_px) {
+        throw InputError(o.floor_calibrations[i],
+                         fmt::format("calibrated at {}x{}, but camera {} ({}) gives {}x{} images", f.image_width_px,
+                                     f.image_height_px, i + 1, c.name, c.width_px, c.height_px));
+      }
+      dco.calibrations.push_back(f.calibration);
+    } else if (a.sim != nullptr) {
       dco.calibrations.push_back(doors::FloorCalibration{sim::ImageFromRobotFloor(c), c.mount.z_m});
+    } else {
+      dco.calibrations.push_back(std::nullopt);
     }
   }
   DoorsCapability detector(std::move(dco), info.cameras.size());

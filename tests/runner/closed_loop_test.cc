@@ -4,6 +4,8 @@
 // goal); `run teach` builds the teach database that the eval builds from the same frames;
 // `run follow --sim person_follow` follows the person as `eval person --sim` does.
 
+#include <Eigen/LU>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "otsv/doors/floor_calibration.h"
 #include "otsv/eval/pathfollow.h"
 #include "otsv/eval/person.h"
 #include "otsv/io/logged_run.h"
@@ -236,6 +239,78 @@ TEST_F(ClosedLoopTest, DoorsThroughTheRunnerAreTheCorridorsDoors) {
   // more.
   EXPECT_GE(static_cast<double>(on_a_door), 0.5 * rows);
   EXPECT_GE(doors_found.size(), 1u);
+}
+
+// run doors with a floor calibration file per camera (otsv calib floor) instead of the
+// simulator's own: each camera's made from four floor marks 1 x 0.8 m, in a floor frame
+// 10 m and 20 m off the robot's. Every door's floor position in doors.csv must then be
+// the exact calibration's position of its bottom edge's middle, moved by (10, 20): the
+// files are read and used. A file of another image size is refused, naming it.
+TEST_F(ClosedLoopTest, DoorsWithFloorCalibrationFilesAreInTheFilesFrame) {
+  RunOptions o;
+  o.sim_scenario = "corridor_doors";
+  o.seed = 1;
+  o.lockstep = true;
+  o.max_frames = 1;
+  o.start_along_m = 1.6;
+  o.out = dir_ / "probe";
+  const RunResult probe = RunDoors(o);
+  const io::LoggedRun run = io::ReadLoggedRun(probe.out);
+  ASSERT_EQ(run.info.cameras.size(), 2u);
+  const Eigen::Vector2d offset(10.0, 20.0);
+  std::vector<Eigen::Matrix3d> exact;
+  for (std::size_t c = 0; c < run.info.cameras.size(); ++c) {
+    const io::CameraInfo& cam = run.info.cameras[c];
+    exact.push_back(sim::ImageFromRobotFloor(cam));
+    // Four marks on the floor where the camera sees them (near its image's bottom).
+    const std::vector<Eigen::Vector2d> image = {{60, 225}, {260, 225}, {240, 170}, {80, 170}};
+    std::vector<Eigen::Vector2d> file_floor;
+    for (const Eigen::Vector2d& u : image) {
+      const Eigen::Vector3d p = exact.back().inverse() * Eigen::Vector3d(u.x(), u.y(), 1.0);
+      file_floor.push_back(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()) + offset);
+    }
+    doors::WriteFloorCalibration(dir_ / ("floor" + std::to_string(c) + ".json"),
+                                 doors::CalibrateFloor(file_floor, image, cam.width_px, cam.height_px, cam.mount.z_m));
+  }
+  o.max_frames = 50;
+  o.out = dir_ / "doors";
+  o.floor_calibrations = {dir_ / "floor0.json", dir_ / "floor1.json"};
+  const RunResult r = RunDoors(o);
+  ASSERT_GT(r.doors_seen, 0);
+  std::ifstream csv(dir_ / "doors" / "doors.csv");
+  std::string line;
+  std::getline(csv, line);
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string v;
+    while (std::getline(ss, v, ',')) f.push_back(v);
+    ASSERT_EQ(f.size(), 21u) << line;
+    ++rows;
+    // camera (its name), id, ..., x_l, x_r at 7, 8, y_lb, y_rb at 10, 12; floor_x_m,
+    // floor_y_m at 13, 14.
+    std::size_t c = 0;
+    while (c < run.info.cameras.size() && run.info.cameras[c].name != f[0]) ++c;
+    ASSERT_LT(c, exact.size()) << line;
+    const double u = 0.5 * (std::stod(f[7]) + std::stod(f[8])), vb = 0.5 * (std::stod(f[10]) + std::stod(f[12]));
+    const Eigen::Vector3d p = exact[c].inverse() * Eigen::Vector3d(u, vb, 1.0);
+    const Eigen::Vector2d expected = Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()) + offset;
+    // doors.csv rounds the box to 0.1 px and the floor position to 1 mm.
+    EXPECT_NEAR(std::stod(f[13]), expected.x(), 0.02) << line;
+    EXPECT_NEAR(std::stod(f[14]), expected.y(), 0.02) << line;
+  }
+  EXPECT_EQ(rows, r.doors_seen);
+
+  doors::FloorCalibrationFile wrong = doors::ReadFloorCalibration(dir_ / "floor1.json");
+  wrong.image_width_px = 640;
+  wrong.image_height_px = 480;
+  doors::WriteFloorCalibration(dir_ / "floor640.json", wrong);
+  o.max_frames = 1;
+  o.out = dir_ / "wrong";
+  o.floor_calibrations = {dir_ / "floor0.json", dir_ / "floor640.json"};
+  EXPECT_THAT(testing::InputErrorOf([&] { RunDoors(o); }),
+              ::testing::HasSubstr("floor640.json: calibrated at 640x480, but camera 2"));
 }
 
 }  // namespace

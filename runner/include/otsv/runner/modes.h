@@ -59,12 +59,14 @@ struct RunOptions {
   sim::PersonFollowOptions person_follow;
   bool init_from_truth = false;
   sim::FollowCriterion follow_criterion;
-  // doors: the detector, the tracker, and weights (empty: the shipped ones). Simulator
-  // cameras get the exact floor calibration of their mount (sim::ImageFromRobotFloor),
-  // others none (the uncalibrated cues).
+  // doors: the detector, the tracker, and weights (empty: the shipped ones). Camera i gets
+  // floor_calibrations[i] when given (`otsv calib floor`; its image size must be the
+  // camera's); else simulator cameras the exact floor calibration of their mount
+  // (sim::ImageFromRobotFloor), others none (the uncalibrated cues).
   doors::DetectorOptions door_detector;
   doors::DoorTrackerOptions door_tracker;
   std::filesystem::path door_weights;
+  std::vector<std::filesystem::path> floor_calibrations;
 
   bool Check(std::string* error) const;
 };

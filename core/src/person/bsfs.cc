@@ -397,13 +397,14 @@ void BsfsTracker::TrackStep() {
     person_d_ = MedianDisparity(person_);
     person_d_frame_ = frame_;
   }
+  // The kept features' trimmed extent: the box's horizontal centre and the top-up's reach.
+  const cv::Rect2d extent = BoxOf(person_);
   {
     double cx = box_.x + 0.5 * box_.width + Quantile(dx, 0.5);
     const double cy = box_.y + 0.5 * box_.height + Quantile(dy, 0.5);
     if (stereo_input_ && static_cast<int>(person_.size()) >= options_.detect_min_features) {
       // Horizontally, the middle of the features' trimmed extent: they all have the
       // person's disparity, and median flow alone drifts as features slide off the body.
-      const cv::Rect2d extent = BoxOf(person_);
       cx = extent.x + 0.5 * extent.width;
     }
     const double s = stereo_input_ && box_d_ > 0 ? std::clamp(*person_d_ / box_d_, 0.25, 4.0) : 1.0;
@@ -414,7 +415,6 @@ void BsfsTracker::TrackStep() {
   person_x_ = box.x + 0.5 * box.width;
   if (options_.top_up && frame_ % options_.top_up_interval == 0 &&
       static_cast<int>(person_.size()) < options_.max_person_features) {
-    const cv::Rect2d extent = BoxOf(person_);
     const double r = options_.top_up_reach_px;
     const cv::Rect2d reach(extent.x - r, extent.y - r, extent.width + 2 * r, extent.height + 2 * r);
     const cv::Rect2d inner = box & reach & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);

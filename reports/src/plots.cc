@@ -104,7 +104,9 @@ EvalKind DetectKind(const ReportInput& input) {
   const bool corridor = HasCsv(input, "tracks.csv") && m.is_object() && m.contains("detection_rate_corridor");
   if (roc || HasCsv(input, "table_5_1.csv") || corridor) return EvalKind::kDoors;
   const bool person_trials = HasCsv(input, "trials.csv") && m.is_object() && m.contains("trials_succeeded");
-  if (HasMetricPrefix(m, "precision_20px_") || HasMetricPrefix(m, "success_auc_") || person_trials) {
+  // trackers.csv: eval person --seq or --otb (whose metrics are nested per sequence).
+  if (HasMetricPrefix(m, "precision_20px_") || HasMetricPrefix(m, "success_auc_") || person_trials ||
+      HasCsv(input, "trackers.csv")) {
     return EvalKind::kPerson;
   }
   return EvalKind::kOther;

@@ -115,10 +115,14 @@ TEST_F(ReportPlotsTest, DetectsEachEvalKindFromItsFiles) {
   Write("doors/roc_mcmc.csv", "threshold,fp_per_image,detection_rate\n0.5,0.1,0.8\n");
   Write("person/summary.json", R"({"metrics": {"precision_20px_bsfs": 0.9}, "timing": {}, "config": {}})");
   Write("other/summary.json", R"({"metrics": {}, "timing": {}, "config": {}})");
-  const auto more = Inputs({dir_ / "doors", dir_ / "person", dir_ / "other"});
+  // eval person --otb: its metrics nested per sequence, its trackers.csv.
+  Write("otb/summary.json", R"({"metrics": {"Couple": {"precision_20px_struck": 0.7}}, "timing": {}, "config": {}})");
+  Write("otb/trackers.csv", "sequence,tracker,frames,precision_20px\nCouple,struck,140,0.7\n");
+  const auto more = Inputs({dir_ / "doors", dir_ / "person", dir_ / "other", dir_ / "otb"});
   EXPECT_EQ(DetectKind(more[0]), EvalKind::kDoors);
   EXPECT_EQ(DetectKind(more[1]), EvalKind::kPerson);
   EXPECT_EQ(DetectKind(more[2]), EvalKind::kOther);
+  EXPECT_EQ(DetectKind(more[3]), EvalKind::kPerson);
 }
 
 TEST_F(ReportPlotsTest, DrawsTheExpectedFiguresAndThePageEmbedsThem) {

@@ -52,7 +52,10 @@ TEST(CsvLineTest, QuotesWhatNeedsIt) {
 }
 
 TEST_F(RecorderTest, CleanRunIsComplete) {
-  testing::FakeSource source(50.0);
+  // Slower under the sanitizers, so that processing keeps up with most frames (TSan with
+  // another test beside it processed 5 of 20 at 50 Hz); the period stays under the 200 ms
+  // frame timeout.
+  testing::FakeSource source(50.0 / std::min(otsv::testing::kSanitizerSlowdown, 4.0));
   source.end_after = 20;
   testing::FakeCapability capability;
   testing::RecordingLink link;

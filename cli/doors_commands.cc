@@ -44,7 +44,8 @@ std::vector<int> ParseClasses(const std::string& text) {
 struct EvalDoorsArgs {
   eval::DoorEvalOptions options;
   eval::DoorCorridorOptions corridor;
-  std::string db, weights, out_dir, methods = "all", classes = "0", sim;
+  std::string db, weights, out_dir, methods = "all", classes = "0", sim, shard;
+  int jobs = 1;
   bool quiet = false;
 };
 
@@ -52,6 +53,8 @@ struct EvalDoorsArgs {
 int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
   if (!a.db.empty()) throw UsageError("eval doors: give --db or --sim, not both");
   eval::DoorCorridorOptions o = a.corridor;
+  o.jobs = a.jobs;
+  if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
   o.scenario = a.sim;
   o.weights = a.weights;
   o.method = a.methods == "all" ? "ddmcmc_90" : a.methods;
@@ -72,6 +75,8 @@ int RunEvalDoors(const EvalDoorsArgs& a) {
   o.methods = a.methods == "all" ? std::vector<std::string>{"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}
                                  : SplitComma(a.methods);
   o.dataset.door_classes = ParseClasses(a.classes);
+  o.jobs = a.jobs;
+  if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
   o.progress = a.quiet ? nullptr : &std::cerr;
   std::string error;
   if (!o.Check(&error)) throw UsageError(error);
@@ -155,7 +160,11 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   ed->add_option("--start-offset-along", ea->corridor.start_along_m, "--sim: start this far ahead, m")
       ->capture_default_str();
-  ed->add_option("--jobs", ea->corridor.jobs, "--sim: trials in parallel")->capture_default_str();
+  ed->add_option("--jobs", ea->jobs, "Images (--sim: trials) in parallel; results do not depend on it")
+      ->capture_default_str();
+  ed->add_option("--shard", ea->shard,
+                 "K/N: only the K-th of N blocks of the images (--sim: every N-th trial); combine with otsv eval merge")
+      ->type_name("K/N");
   table->Add(ed, [ea] { return RunEvalDoors(*ea); });
 
   CLI::App* train = app->add_subcommand("train", "Training of weights");

@@ -20,6 +20,7 @@ struct PersonArgs {
   eval::PersonSimOptions sim;
   std::string cascade = person::DefaultFaceCascadePath().string();
   std::string baselines = "camshift,kcf,csrt";
+  std::string shard;
   bool no_face = false;
   bool quiet = false;
 };
@@ -38,6 +39,7 @@ std::vector<std::string> SplitList(const std::string& text) {
 int RunPerson(const PersonArgs& a) {
   const int modes = !a.seq_dir.empty() + !a.otb_dir.empty() + !a.scenario.empty();
   if (modes != 1) throw UsageError("eval person: give exactly one of --seq DIR, --otb DIR and --sim person_follow");
+  if (!a.shard.empty() && a.scenario.empty()) throw UsageError("--shard: only with --sim");
   std::ostream* progress = a.quiet ? nullptr : &std::cerr;
   eval::PersonEvalResult r;
   std::string error;
@@ -64,6 +66,7 @@ int RunPerson(const PersonArgs& a) {
       o.scenario = a.scenario;
       o.bsfs = bsfs;
       o.progress = progress;
+      if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
       if (!o.Check(&error)) throw UsageError(error);
       r = eval::RunPersonSimEval(o, a.out_dir);
     }
@@ -97,6 +100,9 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   cmd->add_option("--jobs", a->sim.jobs, "--sim: trials in parallel (results do not depend on it)")
       ->capture_default_str();
+  cmd->add_option("--shard", a->shard,
+                  "--sim: K/N, only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")
+      ->type_name("K/N");
   cmd->add_option("--cascade", a->cascade, "Haar face cascade (Debian opencv-data)")->capture_default_str();
   cmd->add_option("--baselines", a->baselines, "--seq, --otb: comma-separated OpenCV trackers (empty: none)")
       ->capture_default_str();

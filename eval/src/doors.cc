@@ -12,9 +12,11 @@
 #include <numeric>
 #include <ostream>
 
+#include "doors_parts.h"
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/doors/default_weights.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/image/image_io.h"
 #include "otsv/sim/door_db.h"
 
@@ -23,6 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using doors::DoorHypothesis;
+using door_parts::Candidate;
+using door_parts::ConvergenceTrace;
+using door_parts::DoorEvalParts;
+using door_parts::DoorEvalSetup;
+using door_parts::Example;
+using door_parts::Match;
+using door_parts::ScoredMatch;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
@@ -86,10 +95,10 @@ double LabelIou(const DoorHypothesis& h, const DoorLabel& d, int w, int ht) {
   return doors::BoxIou(cx(h.BoxX0()), cy(h.BoxY0()), cx(h.BoxX1()), cy(h.BoxY1()), d.x0, d.y0, d.x1, d.y1);
 }
 
-enum class Match { kTp, kFp, kIgnored };
-
 // Greedy one-to-one matching in order of score (stable under raising the threshold).
-std::vector<Match> MatchDetections(const std::vector<DoorHypothesis>& dets, const LoadedImage& im, double iou) {
+// `matched` (optional) receives which labelled doors a detection took.
+std::vector<Match> MatchDetections(const std::vector<DoorHypothesis>& dets, const LoadedImage& im, double iou,
+                                   std::vector<bool>* matched = nullptr) {
   std::vector<std::size_t> order(dets.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return dets[a].score > dets[b].score; });
@@ -115,75 +124,101 @@ std::vector<Match> MatchDetections(const std::vector<DoorHypothesis>& dets, cons
       if (LabelIou(dets[k], g, im.image.cols, im.image.rows) >= iou) out[k] = Match::kIgnored;
     }
   }
+  if (matched) *matched = used;
   return out;
 }
 
 const char* ToString(Match m) { return m == Match::kTp ? "tp" : m == Match::kFp ? "fp" : "ignored"; }
-
-struct ScoredMatch {
-  double score;
-  Match m50, m30;
-};
-
-struct RocPoint {
-  double threshold, rate50, fppi50, rate30, fppi30;
-};
-
-std::vector<RocPoint> DetectionRoc(std::vector<ScoredMatch> v, int gt, int images) {
-  std::sort(v.begin(), v.end(), [](const ScoredMatch& a, const ScoredMatch& b) { return a.score > b.score; });
-  std::vector<RocPoint> out;
-  int tp50 = 0, fp50 = 0, tp30 = 0, fp30 = 0;
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    tp50 += v[k].m50 == Match::kTp;
-    fp50 += v[k].m50 == Match::kFp;
-    tp30 += v[k].m30 == Match::kTp;
-    fp30 += v[k].m30 == Match::kFp;
-    if (k + 1 < v.size() && v[k + 1].score == v[k].score) continue;
-    out.push_back({v[k].score, gt > 0 ? double(tp50) / gt : 0, double(fp50) / std::max(1, images),
-                   gt > 0 ? double(tp30) / gt : 0, double(fp30) / std::max(1, images)});
-  }
-  return out;
-}
-
-struct Candidate {
-  doors::CueVector cues;
-  bool door;
-};
-
-// Candidate-level ROC: (FPR, TPR) pairs as the threshold sweeps, and the equal error rate.
-double CandidateEer(const std::vector<Candidate>& c, const std::function<double(const doors::CueVector&)>& score,
-                    std::vector<std::array<double, 3>>* roc = nullptr) {
-  std::vector<std::pair<double, bool>> v;
-  int pos = 0, neg = 0;
-  for (const auto& x : c) {
-    v.emplace_back(score(x.cues), x.door);
-    (x.door ? pos : neg) += 1;
-  }
-  if (pos == 0 || neg == 0) return std::nan("");
-  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  double tp = 0, fp = 0, eer = 1.0, best_gap = 2.0;
-  if (roc) roc->push_back({std::numeric_limits<double>::infinity(), 0, 0});
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    (v[k].second ? tp : fp) += 1;
-    if (k + 1 < v.size() && v[k + 1].first == v[k].first) continue;
-    const double tpr = tp / pos, fpr = fp / neg;
-    if (roc) roc->push_back({v[k].first, fpr, tpr});
-    const double gap = std::abs(fpr - (1 - tpr));
-    if (gap < best_gap) {
-      best_gap = gap;
-      eer = 0.5 * (fpr + 1 - tpr);
-    }
-  }
-  return eer;
-}
 
 doors::DoorWeights LoadWeights(const fs::path& path, bool calibrated) {
   if (path.empty()) return doors::DefaultDoorWeights(calibrated);
   return doors::ReadDoorWeights(path);
 }
 
-
 std::string Fmt(double v) { return FormatNumber(v, 6); }
+
+// The detections above the operating threshold on one image, for examples/.
+struct ExampleDraft {
+  std::vector<DoorHypothesis> found;  // above the threshold
+  std::vector<Match> matches;
+  std::vector<bool> matched;          // per labelled door
+  int tp = 0, fp = 0, missed = 0;
+};
+
+ExampleDraft MakeDraft(const std::vector<DoorHypothesis>& found, const LoadedImage& im, double threshold) {
+  ExampleDraft d;
+  for (const auto& h : found) {
+    if (h.score >= threshold) d.found.push_back(h);
+  }
+  d.matches = MatchDetections(d.found, im, 0.5, &d.matched);
+  for (Match m : d.matches) {
+    d.tp += m == Match::kTp;
+    d.fp += m == Match::kFp;
+  }
+  d.missed = static_cast<int>(std::count(d.matched.begin(), d.matched.end(), false));
+  return d;
+}
+
+// The image at twice its size: true positives green, false positives red, detections of
+// doors that count neither way grey, labelled doors that no detection found blue (BGR).
+cv::Mat DrawExample(const LoadedImage& im, const ExampleDraft& d) {
+  constexpr double kScale = 2.0;
+  cv::Mat out;
+  cv::resize(im.image, out, cv::Size(), kScale, kScale, cv::INTER_NEAREST);
+  auto p = [&](double x, double y) { return cv::Point(cvRound(kScale * (x + 0.5)), cvRound(kScale * (y + 0.5))); };
+  for (std::size_t i = 0; i < im.doors.size(); ++i) {
+    if (d.matched[i]) continue;
+    const DoorLabel& g = im.doors[i];
+    cv::rectangle(out, cv::Point(cvRound(kScale * g.x0), cvRound(kScale * g.y0)),
+                  cv::Point(cvRound(kScale * g.x1), cvRound(kScale * g.y1)), cv::Scalar(255, 80, 0), 2);
+  }
+  for (std::size_t k = 0; k < d.found.size(); ++k) {
+    const DoorHypothesis& h = d.found[k];
+    const cv::Scalar c = d.matches[k] == Match::kTp   ? cv::Scalar(0, 200, 0)
+                         : d.matches[k] == Match::kFp ? cv::Scalar(0, 0, 255)
+                                                      : cv::Scalar(160, 160, 160);
+    // The door model of Sec. 5.1: two vertical lines and the top and bottom edges.
+    const std::vector<cv::Point> quad = {p(h.x_l, h.y_lt), p(h.x_r, h.y_rt), p(h.x_r, h.y_rb), p(h.x_l, h.y_lb)};
+    cv::polylines(out, quad, true, c, 2);
+    cv::putText(out, FormatNumber(h.score, 2), p(h.x_l, h.y_lt) + cv::Point(3, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45, c,
+                1);
+  }
+  return out;
+}
+
+// Everything one image gives, for every method.
+struct ImageResult {
+  bool skipped = false;
+  std::string error;        // the InputError's message when skipped
+  DoorEvalParts part;       // this image's; no examples
+  std::optional<ExampleDraft> draft;  // of the example method
+};
+
+// The chains of Fig. 5.14 on one image: no early stop, no rejection stop.
+ConvergenceTrace TraceConvergence(const doors::DoorScene& scene, const doors::DoorWeights& weights, bool calibrated,
+                                  const DoorEvalOptions& o, int index) {
+  ConvergenceTrace trace;
+  const int n_it = o.convergence_iterations;
+  for (const auto& v : door_parts::kConvergenceVariants) {
+    doors::McmcOptions mo = o.detector.mcmc;
+    mo.max_iterations = n_it;
+    mo.max_consecutive_rejections = n_it + 1;
+    mo.early_stop_fraction = 0;
+    std::mt19937 rng(o.detector.seed * 7u + static_cast<std::uint32_t>(index));
+    doors::ChainTrace chain;
+    const doors::DoorWeights wv = v.weighted ? weights : doors::DoorWeights::Uniform(calibrated);
+    const auto t0 = Clock::now();
+    doors::RunChain(scene, wv, v.ddmcmc ? doors::DetectorMethod::kDdmcmc : doors::DetectorMethod::kMcmc, mo, {},
+                    &rng, &chain);
+    trace.seconds.push_back(Seconds(t0, Clock::now()));
+    std::vector<double> best(static_cast<std::size_t>(n_it));
+    for (int k = 0; k < n_it; ++k) {
+      best[k] = k < static_cast<int>(chain.best_score.size()) ? chain.best_score[k] : chain.best_score.back();
+    }
+    trace.best.push_back(std::move(best));
+  }
+  return trace;
+}
 
 }  // namespace
 
@@ -205,6 +240,7 @@ bool DoorEvalOptions::Check(std::string* error) const {
   if (sim_n < 1) return fail("--sim-n must be >= 1");
   if (max_width_px < 64) return fail("--max-width must be >= 64");
   if (convergence_images < 1 || convergence_iterations < 10) return fail("convergence: images >= 1, iterations >= 10");
+  if (jobs < 1) return fail("--jobs must be >= 1");
   return true;
 }
 
@@ -237,12 +273,12 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
   if (o.progress) {
     for (const auto& w : ds.warnings) *o.progress << "otsv: warning: " << w << "\n";
   }
-  std::vector<const DoorImage*> items;
+  std::vector<const DoorImage*> all_items;
   for (const auto& im : ds.images) {
-    if (InSplit(im.index, o.split)) items.push_back(&im);
-    if (o.max_images > 0 && static_cast<int>(items.size()) >= o.max_images) break;
+    if (InSplit(im.index, o.split)) all_items.push_back(&im);
+    if (o.max_images > 0 && static_cast<int>(all_items.size()) >= o.max_images) break;
   }
-  if (items.empty()) throw InputError(db, "no images in the '" + o.split + "' split");
+  if (all_items.empty()) throw InputError(db, "no images in the '" + o.split + "' split");
   const bool calibrated = o.calibration != "uncalibrated" && ds.simulator;
   const doors::DoorWeights weights = LoadWeights(o.weights, calibrated);
   if (weights.calibrated != calibrated) {
@@ -251,278 +287,190 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                                     (calibrated ? "calibrated" : "uncalibrated"));
   }
 
-  DoorEvalResult result;
-  std::vector<std::string> method_names = o.methods;
-  if (o.calibration == "both") method_names.push_back("ddmcmc_uncalibrated");
-  const doors::DoorWeights uncal_weights =
-      o.calibration == "both" ? doors::DefaultDoorWeights(false) : weights;
-
-  CsvTable table51({"method", "true_positive", "false_positive", "gt_doors", "images", "threshold"});
-  int skipped_images = 0;
-  std::vector<Candidate> candidates;
-  int gt_total = 0;
-  for (const auto& im : items) gt_total += static_cast<int>(im->doors.size());
-
-  for (std::size_t mi = 0; mi < method_names.size(); ++mi) {
-    const std::string& method = method_names[mi];
+  DoorEvalSetup setup;
+  setup.methods = o.methods;
+  if (o.calibration == "both") setup.methods.push_back("ddmcmc_uncalibrated");
+  const doors::DoorWeights uncal_weights = o.calibration == "both" ? doors::DefaultDoorWeights(false) : weights;
+  std::vector<doors::DetectorOptions> detector_options;
+  for (const std::string& method : setup.methods) {
     const bool uncal = method == "ddmcmc_uncalibrated";
     const doors::DoorWeights& w = uncal ? uncal_weights : weights;
-    const doors::DetectorOptions dopt = doors::DetectorOptionsFor(uncal ? "ddmcmc" : method, o.detector);
-    std::vector<std::string> det_header = {"image", "x_l", "x_r", "y_lt", "y_lb", "y_rt", "y_rb", "box_x0", "box_y0",
-                                           "box_x1", "box_y1", "score", "match_iou50", "match_iou30"};
-    for (std::size_t i = 0; i < doors::kNumCues; ++i) det_header.push_back(std::string(doors::CueName(i)));
-    CsvTable dets(det_header);
-    std::vector<ScoredMatch> scored;
-    double seconds = 0, cpu_seconds = 0;
-    Progress progress("eval doors " + method, items.size(), o.progress);
-    int images = 0;
-    for (const DoorImage* item : items) {
-      LoadedImage im;
-      doors::DoorScene scene;
-      const auto t0 = Clock::now();
-      const double c0 = ThreadCpuSeconds();
-      try {
-        im = Load(*item, ds, calibrated && !uncal, o.max_width_px);
-        scene = doors::BuildDoorScene(im.image, im.calibration);
-      } catch (const InputError& e) {
-        // A corrupt image or one too small for the line detector: fatal, or with
-        // --skip-bad one warning and a count.
-        if (!o.dataset.skip_bad) throw InputError(item->image_path, e.what());
-        if (mi == 0) {
-          ++skipped_images;
-          gt_total -= static_cast<int>(item->doors.size());  // a skipped image counts neither way
-          if (o.progress) *o.progress << "otsv: warning: " << item->image_path.string() << ": " << e.what() << " (skipped)\n";
-        }
-        progress.Tick();
-        continue;
-      }
-      doors::DetectorOptions per_image = dopt;
-      per_image.seed = dopt.seed * 1000003u + static_cast<std::uint32_t>(item->index);
-      const std::vector<DoorHypothesis> found = doors::DetectDoors(scene, w, per_image);
-      seconds += Seconds(t0, Clock::now());
-      cpu_seconds += ThreadCpuSeconds() - c0;
-      ++images;
-      const auto m50 = MatchDetections(found, im, 0.5);
-      const auto m30 = MatchDetections(found, im, 0.3);
-      for (std::size_t k = 0; k < found.size(); ++k) {
-        const auto& d = found[k];
-        std::vector<std::string> row = {im.name,         Fmt(d.x_l),      Fmt(d.x_r),      Fmt(d.y_lt),
-                                        Fmt(d.y_lb),     Fmt(d.y_rt),     Fmt(d.y_rb),     Fmt(d.BoxX0()),
-                                        Fmt(d.BoxY0()),  Fmt(d.BoxX1()),  Fmt(d.BoxY1()),  Fmt(d.score),
-                                        ToString(m50[k]), ToString(m30[k])};
-        for (double c : d.cues) row.push_back(FormatNumber(c, 3));
-        dets.AddRow(row);
-        scored.push_back({d.score, m50[k], m30[k]});
-      }
-      if (mi == 0) {
-        // Candidate level (Fig. 5.20-5.23): every line pair, labelled by IoU with a door.
-        for (DoorHypothesis c : doors::LinePairHypotheses(scene, {})) {
-          double best = 0, best_ignored = 0;
-          for (const auto& g : im.doors) best = std::max(best, LabelIou(c, g, im.image.cols, im.image.rows));
-          for (const auto& g : im.ignored) best_ignored = std::max(best_ignored, LabelIou(c, g, im.image.cols, im.image.rows));
-          if (best < 0.5 && best_ignored >= 0.5) continue;
-          candidates.push_back({doors::ComputeCues(scene, c), best >= 0.5});
-        }
-      }
-      progress.Tick();
-    }
-    dets.Write(out_dir / ("detections_" + method + ".csv"));
-    const auto roc = DetectionRoc(scored, gt_total, images);
-    CsvTable roc_csv({"threshold", "detection_rate_iou50", "fp_per_image_iou50", "detection_rate_iou30",
-                      "fp_per_image_iou30"});
-    for (const auto& p : roc) {
-      roc_csv.AddRow({Fmt(p.threshold), Fmt(p.rate50), Fmt(p.fppi50), Fmt(p.rate30), Fmt(p.fppi30)});
-    }
-    roc_csv.Write(out_dir / ("roc_" + method + ".csv"));
-
-    DoorMethodResult r;
-    r.method = method;
-    r.images = images;
-    r.gt_doors = gt_total;
-    r.operating_threshold = dopt.method == doors::DetectorMethod::kAdaboost && !w.stumps.empty() ? 0.5 : w.threshold;
-    int tp30 = 0, fp30 = 0;
-    for (const auto& s : scored) {
-      if (s.score < r.operating_threshold) continue;
-      r.tp += s.m50 == Match::kTp;
-      r.fp += s.m50 == Match::kFp;
-      tp30 += s.m30 == Match::kTp;
-      fp30 += s.m30 == Match::kFp;
-    }
-    r.detection_rate = gt_total > 0 ? double(r.tp) / gt_total : 0;
-    r.fp_per_image = double(r.fp) / std::max(1, images);
-    r.detection_rate_iou30 = gt_total > 0 ? double(tp30) / gt_total : 0;
-    r.fp_per_image_iou30 = double(fp30) / std::max(1, images);
-    for (const auto& p : roc) {
-      if (p.fppi50 <= 0.05) r.detection_rate_at_005_fppi = std::max(r.detection_rate_at_005_fppi, p.rate50);
-    }
-    r.fps = cpu_seconds > 0 ? images / cpu_seconds : 0;
-    r.fps_wall = seconds > 0 ? images / seconds : 0;
-    table51.AddRow({method, std::to_string(r.tp), std::to_string(r.fp), std::to_string(gt_total),
-                    std::to_string(images), Fmt(r.operating_threshold)});
-    result.methods.push_back(r);
+    detector_options.push_back(doors::DetectorOptionsFor(uncal ? "ddmcmc" : method, o.detector));
+    setup.thresholds.push_back(
+        detector_options.back().method == doors::DetectorMethod::kAdaboost && !w.stumps.empty() ? 0.5 : w.threshold);
   }
-  table51.Write(out_dir / "table_5_1.csv");
-
-  Summary& summary = result.summary;
-  const std::string size = items.empty() ? "" : "";
-  std::vector<std::array<double, 3>> roc;
-  result.candidate_eer = CandidateEer(candidates, [&](const doors::CueVector& c) { return weights.Score(c); }, &roc);
-  CsvTable cand({"threshold", "false_positive_rate", "true_positive_rate"});
-  for (const auto& p : roc) cand.AddRow({Fmt(p[0]), Fmt(p[1]), Fmt(p[2])});
-  cand.Write(out_dir / "candidates_roc.csv");
-  int cand_pos = 0;
-  for (const auto& c : candidates) cand_pos += c.door;
-
-  for (const auto& r : result.methods) {
-    summary.metrics[r.method] = {{"images", r.images},
-                                 {"gt_doors", r.gt_doors},
-                                 {"tp", r.tp},
-                                 {"fp", r.fp},
-                                 {"detection_rate", r.detection_rate},
-                                 {"fp_per_image", r.fp_per_image},
-                                 {"detection_rate_iou30", r.detection_rate_iou30},
-                                 {"fp_per_image_iou30", r.fp_per_image_iou30},
-                                 {"detection_rate_at_0.05_fppi", r.detection_rate_at_005_fppi},
-                                 {"operating_threshold", r.operating_threshold},
-                                 {"eer", result.candidate_eer}};
-  }
-  summary.metrics["eer"] = result.candidate_eer;
-  summary.metrics["candidates"] = candidates.size();
-  summary.metrics["candidates_doors"] = cand_pos;
-
-  if (o.ablation) {
-    CsvTable ab({"name", "cues", "eer"});
-    for (std::size_t i = 0; i < doors::kNumCues; ++i) {
-      const double e = CandidateEer(candidates, [&](const doors::CueVector& c) { return c[i]; });
-      ab.AddRow({std::string(doors::CueSymbol(i)) + "_" + std::string(doors::CueName(i)),
-                 std::string(doors::CueName(i)), Fmt(e)});
-      summary.metrics["eer_single_" + std::string(doors::CueName(i))] = e;
+  for (const char* m : {"ddmcmc_90", "ddmcmc", "mcmc", "adaboost"}) {
+    if (std::find(setup.methods.begin(), setup.methods.end(), m) != setup.methods.end()) {
+      setup.example_method = m;
+      break;
     }
-    // K1..K11: the cues in the order of their trained weights (Fig. 5.21-5.23).
-    std::vector<std::size_t> order(doors::kNumCues);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return weights.weights[a] > weights.weights[b]; });
-    for (std::size_t k = 1; k <= doors::kNumCues; ++k) {
-      doors::DoorWeights wk = weights;
-      std::string names;
-      for (std::size_t j = 0; j < doors::kNumCues; ++j) {
-        if (j >= k) wk.weights[order[j]] = 0;
-        else names += (names.empty() ? "" : "+") + std::string(doors::CueName(order[j]));
-      }
-      if (k > 1 && weights.weights[order[k - 1]] <= 0) names += " (weight 0)";
-      const double e = CandidateEer(candidates, [&](const doors::CueVector& c) {
-        // With all chosen weights 0 the combination is the plain mean of the chosen cues.
-        double t = 0;
-        for (std::size_t j = 0; j < k; ++j) t += wk.weights[order[j]];
-        if (t > 0) return wk.Score(c);
-        double s = 0;
-        for (std::size_t j = 0; j < k; ++j) s += c[order[j]];
-        return s / k;
-      });
-      ab.AddRow({"K" + std::to_string(k), names, Fmt(e)});
-      summary.metrics["eer_K" + std::to_string(k)] = e;
-    }
-    ab.Write(out_dir / "ablation.csv");
   }
-
+  const std::size_t example_index =
+      std::find(setup.methods.begin(), setup.methods.end(), setup.example_method) - setup.methods.begin();
+  setup.weights = weights;
+  setup.ablation = o.ablation;
+  setup.convergence = o.convergence;
+  setup.convergence_iterations = o.convergence_iterations;
+  // Fig. 5.14's images: the first with a door, of the whole run (shards included).
+  std::vector<bool> convergence_item(all_items.size(), false);
   if (o.convergence) {
-    // Fig. 5.14: best score against iteration, averaged over images with a door, for MCMC
-    // and DDMCMC, weighted and unweighted; no early stop, no rejection stop.
-    std::vector<const DoorImage*> conv;
-    for (const DoorImage* it : items) {
-      if (!it->doors.empty()) conv.push_back(it);
-      if (static_cast<int>(conv.size()) >= o.convergence_images) break;
+    for (std::size_t i = 0; i < all_items.size() && setup.convergence_images < o.convergence_images; ++i) {
+      if (all_items[i]->doors.empty()) continue;
+      convergence_item[i] = true;
+      ++setup.convergence_images;
     }
-    struct Variant {
-      std::string name;
-      doors::DetectorMethod method;
-      bool weighted;
-    };
-    const std::vector<Variant> variants = {{"mcmc_weighted", doors::DetectorMethod::kMcmc, true},
-                                           {"ddmcmc_weighted", doors::DetectorMethod::kDdmcmc, true},
-                                           {"mcmc_unweighted", doors::DetectorMethod::kMcmc, false},
-                                           {"ddmcmc_unweighted", doors::DetectorMethod::kDdmcmc, false}};
-    const int n_it = o.convergence_iterations;
-    std::map<std::string, std::vector<double>> mean;
-    std::map<std::string, double> ms_per_it;
-    for (const auto& v : variants) mean[v.name].assign(n_it, 0.0);
-    for (const DoorImage* it : conv) {
-      const LoadedImage im = Load(*it, ds, calibrated, o.max_width_px);
-      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
-      for (const auto& v : variants) {
-        doors::McmcOptions mo = o.detector.mcmc;
-        mo.max_iterations = n_it;
-        mo.max_consecutive_rejections = n_it + 1;
-        mo.early_stop_fraction = 0;
-        std::mt19937 rng(o.detector.seed * 7u + static_cast<std::uint32_t>(it->index));
-        doors::ChainTrace trace;
-        const doors::DoorWeights wv = v.weighted ? weights : doors::DoorWeights::Uniform(calibrated);
-        const auto t0 = Clock::now();
-        doors::RunChain(scene, wv, v.method, mo, {}, &rng, &trace);
-        ms_per_it[v.name] += 1000.0 * Seconds(t0, Clock::now()) / n_it / conv.size();
-        for (int k = 0; k < n_it; ++k) {
-          const double b = k < static_cast<int>(trace.best_score.size()) ? trace.best_score[k] : trace.best_score.back();
-          mean[v.name][k] += b / conv.size();
+  }
+  setup.image_size = Load(*all_items.front(), ds, false, o.max_width_px).image.size();
+
+  // This run's block of the images.
+  const std::size_t begin = o.shard.BlockBegin(all_items.size()), end = o.shard.BlockEnd(all_items.size());
+  std::vector<ImageResult> results(end - begin);
+  Progress progress("eval doors", results.size(), o.progress);
+  const std::vector<std::string> failures = RunTasks(
+      results.size(), o.jobs,
+      [&](std::size_t k) {
+        const std::size_t i = begin + k;
+        const DoorImage& item = *all_items[i];
+        ImageResult& res = results[k];
+        // One scene per calibration (ddmcmc_uncalibrated uses the uncalibrated one), timed
+        // once and counted in every method that uses it.
+        struct Built {
+          LoadedImage im;
+          doors::DoorScene scene;
+          double cpu_s = 0, wall_s = 0;
+        };
+        std::map<bool, Built> built;
+        auto scene_for = [&](bool use_calibration) -> const Built& {
+          auto it = built.find(use_calibration);
+          if (it != built.end()) return it->second;
+          Built b;
+          const auto t0 = Clock::now();
+          const double c0 = ThreadCpuSeconds();
+          b.im = Load(item, ds, use_calibration, o.max_width_px);
+          b.scene = doors::BuildDoorScene(b.im.image, b.im.calibration);
+          b.cpu_s = ThreadCpuSeconds() - c0;
+          b.wall_s = Seconds(t0, Clock::now());
+          return built.emplace(use_calibration, std::move(b)).first->second;
+        };
+        try {
+          scene_for(calibrated);
+          if (o.calibration == "both") scene_for(false);
+        } catch (const InputError& e) {
+          // A corrupt image or one too small for the line detector: fatal, or with
+          // --skip-bad one warning and a count.
+          res.skipped = true;
+          res.error = InputError(item.image_path, e.what()).what();
+          return;
+        }
+        for (std::size_t mi = 0; mi < setup.methods.size(); ++mi) {
+          const bool uncal = setup.methods[mi] == "ddmcmc_uncalibrated";
+          const Built& b = scene_for(calibrated && !uncal);
+          const LoadedImage& im = b.im;
+          doors::DetectorOptions per_image = detector_options[mi];
+          per_image.seed = detector_options[mi].seed * 1000003u + static_cast<std::uint32_t>(item.index);
+          const auto t0 = Clock::now();
+          const double c0 = ThreadCpuSeconds();
+          const std::vector<DoorHypothesis> found = doors::DetectDoors(b.scene, uncal ? uncal_weights : weights, per_image);
+          door_parts::MethodPart part;
+          part.images = 1;
+          part.cpu_s = b.cpu_s + ThreadCpuSeconds() - c0;
+          part.wall_s = b.wall_s + Seconds(t0, Clock::now());
+          const auto m50 = MatchDetections(found, im, 0.5);
+          const auto m30 = MatchDetections(found, im, 0.3);
+          for (std::size_t k2 = 0; k2 < found.size(); ++k2) {
+            const auto& d = found[k2];
+            std::vector<std::string> row = {im.name,          Fmt(d.x_l),       Fmt(d.x_r),     Fmt(d.y_lt),
+                                            Fmt(d.y_lb),      Fmt(d.y_rt),      Fmt(d.y_rb),    Fmt(d.BoxX0()),
+                                            Fmt(d.BoxY0()),   Fmt(d.BoxX1()),   Fmt(d.BoxY1()), Fmt(d.score),
+                                            ToString(m50[k2]), ToString(m30[k2])};
+            for (double c : d.cues) row.push_back(FormatNumber(c, 3));
+            part.rows.push_back(std::move(row));
+            part.scored.push_back({d.score, m50[k2], m30[k2]});
+          }
+          res.part.methods.push_back(std::move(part));
+          if (mi == example_index) res.draft = MakeDraft(found, im, setup.thresholds[mi]);
+        }
+        // Candidate level (Fig. 5.20-5.23): every line pair, labelled by IoU with a door.
+        const Built& b = scene_for(calibrated);
+        for (DoorHypothesis c : doors::LinePairHypotheses(b.scene, {})) {
+          double best = 0, best_ignored = 0;
+          for (const auto& g : b.im.doors) best = std::max(best, LabelIou(c, g, b.im.image.cols, b.im.image.rows));
+          for (const auto& g : b.im.ignored) {
+            best_ignored = std::max(best_ignored, LabelIou(c, g, b.im.image.cols, b.im.image.rows));
+          }
+          if (best < 0.5 && best_ignored >= 0.5) continue;
+          res.part.candidates.push_back({doors::ComputeCues(b.scene, c), best >= 0.5});
+        }
+        if (convergence_item[i]) res.part.convergence.push_back(TraceConvergence(b.scene, weights, calibrated, o, item.index));
+        res.part.gt_doors = static_cast<int>(item.doors.size());
+      },
+      &progress);
+
+  // In image order: the first fatal error, the skipped images' warnings, the parts.
+  DoorEvalParts parts;
+  parts.methods.resize(setup.methods.size());
+  std::map<std::string, int> per_category;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const DoorImage& item = *all_items[begin + k];
+    if (!failures[k].empty()) throw std::runtime_error(fmt::format("{}: {}", item.image_path.string(), failures[k]));
+    ImageResult& res = results[k];
+    if (res.skipped) {
+      if (!o.dataset.skip_bad) throw InputError(res.error);
+      if (convergence_item[begin + k]) throw InputError(res.error + " (an image of --convergence)");
+      ++parts.skipped_images;
+      if (o.progress) *o.progress << "otsv: warning: " << res.error << " (skipped)\n";
+      continue;
+    }
+    parts.Append(std::move(res.part));
+    if (res.draft) {
+      const ExampleDraft& d = *res.draft;
+      const std::string file = "examples/" + setup.example_method + "_" + item.image_path.stem().string() + ".png";
+      bool drawn = false;
+      for (const char* category : {"false_positive", "missed", "hit"}) {
+        const bool in = std::string(category) == "false_positive" ? d.fp > 0
+                        : std::string(category) == "missed"       ? d.missed > 0
+                                                                  : d.tp > 0 && d.fp == 0 && d.missed == 0;
+        if (!in || per_category[category] >= door_parts::kExamplesPerCategory) continue;
+        ++per_category[category];
+        parts.examples.push_back({file, item.image_path.filename().string(), category, d.tp, d.fp, d.missed});
+        if (!drawn) {
+          const bool uncal = setup.example_method == "ddmcmc_uncalibrated";
+          fs::create_directories(out_dir / "examples");
+          image::WriteImage(out_dir / file, DrawExample(Load(item, ds, calibrated && !uncal, o.max_width_px), d));
+          drawn = true;
         }
       }
     }
-    std::vector<std::string> header = {"iteration"};
-    for (const auto& v : variants) header.push_back(v.name);
-    CsvTable cv_csv(header);
-    for (int k = 0; k < n_it; ++k) {
-      std::vector<std::string> row = {std::to_string(k + 1)};
-      for (const auto& v : variants) row.push_back(Fmt(mean[v.name][k]));
-      cv_csv.AddRow(row);
-    }
-    cv_csv.Write(out_dir / "convergence.csv");
-    auto first_reaching = [&](const std::vector<double>& t, double level) {
-      for (int k = 0; k < n_it; ++k) {
-        if (t[k] >= level) return k + 1;
-      }
-      return n_it + 1;
-    };
-    for (const auto& v : variants) {
-      const auto& t = mean[v.name];
-      const std::string short_name = v.name.substr(0, v.name.find('_'));
-      const std::string suffix = v.weighted ? short_name : v.name;
-      summary.metrics["iters_to_90pct_" + suffix] = first_reaching(t, 0.9 * t.back());
-      summary.metrics["iters_to_100pct_" + suffix] = first_reaching(t, t.back() - 1e-12);
-      summary.metrics["final_score_" + v.name] = t.back();
-      summary.metrics["ms_to_90pct_" + suffix] = first_reaching(t, 0.9 * t.back()) * ms_per_it[v.name];
-      summary.metrics["ms_to_100pct_" + suffix] = first_reaching(t, t.back() - 1e-12) * ms_per_it[v.name];
-      summary.timing["ms_per_iteration_" + v.name] = ms_per_it[v.name];
-    }
-    summary.metrics["iters_ddmcmc_to_mcmc_final"] =
-        first_reaching(mean["ddmcmc_weighted"], mean["mcmc_weighted"].back());
-    summary.metrics["convergence_images"] = conv.size();
   }
 
-  const cv::Size sz = Load(*items.front(), ds, false, o.max_width_px).image.size();
-  for (const auto& r : result.methods) {
-    summary.timing[fmt::format("fps_{}_{}x{}", r.method, sz.width, sz.height)] = r.fps;
-    summary.timing[fmt::format("fps_wall_{}_{}x{}", r.method, sz.width, sz.height)] = r.fps_wall;
-  }
-  summary.config = {{"db", db.string()},
-                    {"simulator", ds.simulator},
-                    {"split", o.split},
-                    {"states", o.dataset.states},
-                    {"door_classes", o.dataset.door_classes},
-                    {"calibration", o.calibration},
-                    {"calibrated", calibrated},
-                    {"weights", o.weights.empty() ? std::string("default (shipped)") : o.weights.string()},
-                    {"weights_threshold", weights.threshold},
-                    {"max_doors", o.detector.max_doors},
-                    {"max_iterations", o.detector.mcmc.max_iterations},
-                    {"max_consecutive_rejections", o.detector.mcmc.max_consecutive_rejections},
-                    {"temperature", o.detector.mcmc.temperature},
-                    {"seed", o.detector.seed},
-                    {"max_width_px", o.max_width_px},
-                    {"skipped_items", ds.skipped},
-                    {"skipped_images", skipped_images},
-                    {"threads", 1}};
-  if (o.db.empty()) summary.config["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
-  WriteSummary(out_dir, summary);
+  setup.config = {{"db", o.db.empty() ? std::string("generated") : db.string()},
+                  {"simulator", ds.simulator},
+                  {"split", o.split},
+                  {"states", o.dataset.states},
+                  {"door_classes", o.dataset.door_classes},
+                  {"calibration", o.calibration},
+                  {"calibrated", calibrated},
+                  {"weights", o.weights.empty() ? std::string("default (shipped)") : o.weights.string()},
+                  {"weights_threshold", weights.threshold},
+                  {"max_doors", o.detector.max_doors},
+                  {"max_iterations", o.detector.mcmc.max_iterations},
+                  {"max_consecutive_rejections", o.detector.mcmc.max_consecutive_rejections},
+                  {"temperature", o.detector.mcmc.temperature},
+                  {"seed", o.detector.seed},
+                  {"max_width_px", o.max_width_px},
+                  {"max_images", o.max_images},
+                  {"ablation", o.ablation},
+                  {"convergence", o.convergence},
+                  {"convergence_images", o.convergence_images},
+                  {"convergence_iterations", o.convergence_iterations},
+                  {"skipped_items", ds.skipped},
+                  {"jobs", o.jobs},
+                  {"threads_per_image", 1}};
+  if (o.db.empty()) setup.config["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}, {"folder", "db"}};
+  if (!o.shard.All()) setup.config["shard"] = o.shard.ToString();
+  DoorEvalResult result = door_parts::FinishDoorEval(setup, parts, out_dir);
+  if (!o.shard.All()) door_parts::WriteShardState(setup, parts, out_dir);
+  WriteSummary(out_dir, result.summary);
   return result;
 }
 

@@ -50,6 +50,33 @@ struct TrackRecord {
   std::map<int, int> matches;     // true door -> frames matched
 };
 
+const std::vector<std::string> kTrialsHeader = {"trial",        "seed",        "frames",         "distance_m",
+                                                "doors_passed", "doors_found", "detection_rate", "tracks",
+                                                "false_tracks", "fp_per_m"};
+const std::vector<std::string> kTracksHeader = {"trial",          "camera",    "track",
+                                                "frames_tracked", "true_door", "frames_matched"};
+
+// The corridor's metrics from the trials' per_trial entries, summed in trial order (one
+// run and a merge of its shards sum the same numbers in the same order).
+nlohmann::json CorridorMetrics(const nlohmann::json& per_trial) {
+  int passed = 0, found = 0, false_tracks = 0;
+  double distance = 0;
+  for (const nlohmann::json& t : per_trial) {
+    passed += t.at("doors_passed").get<int>();
+    found += t.at("doors_found").get<int>();
+    false_tracks += t.at("false_tracks").get<int>();
+    distance += t.at("distance_m").get<double>();
+  }
+  return {{"trials", per_trial.size()},
+          {"doors_passed", passed},
+          {"doors_found", found},
+          {"detection_rate_corridor", passed > 0 ? static_cast<double>(found) / passed : 0.0},
+          {"false_tracks", false_tracks},
+          {"distance_m", distance},
+          {"fp_per_m", distance > 0 ? false_tracks / distance : 0.0},
+          {"per_trial", per_trial}};
+}
+
 struct TrialOutcome {
   int frames = 0;
   double distance_m = 0;
@@ -158,24 +185,28 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
     throw InputError(o.weights, "eval doors --sim: the corridor's cameras are calibrated; these weights are not");
   }
   const auto wall0 = Clock::now();
-  std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(o.trials));
+  std::vector<std::size_t> owned;  // this shard's trials
+  for (std::size_t i = 0; i < static_cast<std::size_t>(o.trials); ++i) {
+    if (o.shard.OwnsRoundRobin(i)) owned.push_back(i);
+  }
+  std::vector<TrialOutcome> outcomes(owned.size());
   Progress progress("eval doors --sim " + o.scenario + " trials", outcomes.size(), o.progress);
   const std::vector<std::string> errors = RunTasks(
-      outcomes.size(), o.jobs, [&](std::size_t i) { outcomes[i] = RunTrial(o, weights, static_cast<int>(i)); },
-      &progress);
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    if (!errors[i].empty()) throw InputError(fmt::format("eval doors --sim: trial {}: {}", i, errors[i]));
+      outcomes.size(), o.jobs,
+      [&](std::size_t k) { outcomes[k] = RunTrial(o, weights, static_cast<int>(owned[k])); }, &progress);
+  for (std::size_t k = 0; k < errors.size(); ++k) {
+    if (!errors[k].empty()) throw InputError(fmt::format("eval doors --sim: trial {}: {}", owned[k], errors[k]));
   }
 
   DoorCorridorResult result;
-  result.trials = CsvTable({"trial", "seed", "frames", "distance_m", "doors_passed", "doors_found", "detection_rate",
-                            "tracks", "false_tracks", "fp_per_m"});
-  CsvTable tracks({"trial", "camera", "track", "frames_tracked", "true_door", "frames_matched"});
-  int passed = 0, found = 0, false_tracks = 0, frames = 0, camera_frames = 0;
-  double distance = 0, seconds = 0;
+  result.trials = CsvTable(kTrialsHeader);
+  CsvTable tracks(kTracksHeader);
+  int frames = 0, camera_frames = 0;
+  double seconds = 0;
   nlohmann::json per_trial = nlohmann::json::array();
-  for (std::size_t i = 0; i < outcomes.size(); ++i) {
-    const TrialOutcome& t = outcomes[i];
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    const std::size_t i = owned[k];
+    const TrialOutcome& t = outcomes[k];
     const double rate = t.doors_passed > 0 ? static_cast<double>(t.doors_found) / t.doors_passed : 0.0;
     const double fp_m = t.distance_m > 0 ? t.false_tracks / t.distance_m : 0.0;
     result.trials.AddRow({std::to_string(i), std::to_string(o.seed + i), std::to_string(t.frames), F(t.distance_m),
@@ -192,14 +223,11 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
       tracks.AddRow({std::to_string(i), std::to_string(r.camera), std::to_string(r.id), std::to_string(r.frames),
                      best_door >= 0 ? std::to_string(best_door) : "", std::to_string(best_frames)});
     }
-    per_trial.push_back({{"doors_passed", t.doors_passed},
+    per_trial.push_back({{"trial", i},
+                         {"doors_passed", t.doors_passed},
                          {"doors_found", t.doors_found},
                          {"false_tracks", t.false_tracks},
                          {"distance_m", t.distance_m}});
-    passed += t.doors_passed;
-    found += t.doors_found;
-    false_tracks += t.false_tracks;
-    distance += t.distance_m;
     frames += t.frames;
     camera_frames += t.camera_frames;
     seconds += t.seconds;
@@ -207,14 +235,7 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
   result.trials.Write(out_dir / "trials.csv");
   tracks.Write(out_dir / "tracks.csv");
   Summary& s = result.summary;
-  s.metrics = {{"trials", o.trials},
-               {"doors_passed", passed},
-               {"doors_found", found},
-               {"detection_rate_corridor", passed > 0 ? static_cast<double>(found) / passed : 0.0},
-               {"false_tracks", false_tracks},
-               {"distance_m", distance},
-               {"fp_per_m", distance > 0 ? false_tracks / distance : 0.0},
-               {"per_trial", per_trial}};
+  s.metrics = CorridorMetrics(per_trial);
   s.timing = {{"frames", frames},
               {"camera_frames", camera_frames},
               {"fps_detect_track_320x240", seconds > 0 ? camera_frames / seconds : 0.0},
@@ -229,9 +250,56 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
               {"weights", o.weights.empty() ? "shipped (calibrated)" : o.weights.string()},
               {"confirm_frames", o.tracker.confirm_frames},
               {"max_missed_frames", o.tracker.max_missed_frames},
-              {"match_iou", o.match_iou}};
+              {"match_iou", o.match_iou},
+              {"jobs", o.jobs}};
+  if (!o.shard.All()) s.config["shard"] = o.shard.ToString();
   WriteSummary(out_dir, s);
   return result;
+}
+
+void MergeDoorCorridorShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  const auto trial_rows = ReadShardRowsByTrial(shard_dirs, "trials.csv", kTrialsHeader);
+  const auto track_rows = ReadShardRowsByTrial(shard_dirs, "tracks.csv", kTracksHeader);
+  const auto per_trial = ReadShardPerTrial(shard_dirs);
+  Summary merged;
+  CsvTable trials(kTrialsHeader), tracks(kTracksHeader);
+  nlohmann::json entries = nlohmann::json::array();
+  for (const auto& [t, rows] : trial_rows) {
+    if (rows.size() != 1 || !per_trial.count(t)) {
+      throw InputError(fmt::format("eval merge: trial {}: not one row in trials.csv and one per_trial entry", t));
+    }
+    trials.AddRow(rows[0]);
+    entries.push_back(per_trial.at(t));
+    if (track_rows.count(t)) {
+      for (const auto& r : track_rows.at(t)) tracks.AddRow(r);
+    }
+  }
+  try {
+    merged.metrics = CorridorMetrics(entries);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("eval merge: metrics.per_trial: a trial without its counts: ") + e.what());
+  }
+  double camera_frames = 0, seconds = 0, frames = 0, wall_s = 0;
+  for (const fs::path& dir : shard_dirs) {
+    const Summary s = ReadSummary(dir / "summary.json");
+    const double cf = s.timing.value("camera_frames", 0.0), fps = s.timing.value("fps_detect_track_320x240", 0.0);
+    camera_frames += cf;
+    if (fps > 0) seconds += cf / fps;
+    frames += s.timing.value("frames", 0.0);
+    wall_s += s.timing.value("wall_s", 0.0);
+    if (merged.config.empty()) merged.config = s.config;
+  }
+  merged.timing = {{"frames", static_cast<int>(frames)},
+                   {"camera_frames", static_cast<int>(camera_frames)},
+                   {"fps_detect_track_320x240", seconds > 0 ? camera_frames / seconds : 0.0},
+                   {"wall_s_sum_over_shards", wall_s}};
+  merged.config.erase("shard");
+  merged.config.erase("command");
+  merged.config["merged_shards"] = shard_dirs.size();
+  EnsureOutputDir(out_dir);
+  trials.Write(out_dir / "trials.csv");
+  tracks.Write(out_dir / "tracks.csv");
+  WriteSummary(out_dir, merged);
 }
 
 std::string DoorCorridorResult::BriefReport() const {

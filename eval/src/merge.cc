@@ -7,9 +7,13 @@
 
 #include "otsv/base/error.h"
 #include "otsv/base/number.h"
+#include "otsv/eval/csv_reader.h"
+#include "otsv/eval/doors.h"
+#include "otsv/eval/doors_corridor.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/person.h"
 #include "otsv/eval/shard.h"
 
 namespace otsv::eval {
@@ -23,6 +27,43 @@ nlohmann::json Comparable(nlohmann::json config) {
 }
 
 }  // namespace
+
+std::map<int, std::vector<std::vector<std::string>>> ReadShardRowsByTrial(const std::vector<fs::path>& shard_dirs,
+                                                                          const std::string& file,
+                                                                          const std::vector<std::string>& header) {
+  std::map<int, std::vector<std::vector<std::string>>> out;
+  std::map<int, fs::path> owner;
+  for (const fs::path& dir : shard_dirs) {
+    const CsvData csv = ReadCsvFile(dir / file);
+    if (csv.header != header) throw InputError(dir / file, "header: not the one this eval writes");
+    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+      const std::optional<int> t = ParseInteger<int>(csv.rows[r].at(0));
+      if (!t) throw InputError(dir / file, r + 2, "trial: not a number");
+      const auto [it, fresh] = owner.emplace(*t, dir);
+      if (!fresh && it->second != dir) {
+        throw InputError(dir / file, r + 2, fmt::format("trial {} is in {} too", *t, it->second.string()));
+      }
+      out[*t].push_back(csv.rows[r]);
+    }
+  }
+  return out;
+}
+
+std::map<int, nlohmann::json> ReadShardPerTrial(const std::vector<fs::path>& shard_dirs) {
+  std::map<int, nlohmann::json> out;
+  for (const fs::path& dir : shard_dirs) {
+    const Summary s = ReadSummary(dir / "summary.json");
+    const nlohmann::json per_trial = s.metrics.value("per_trial", nlohmann::json());
+    if (!per_trial.is_array()) throw InputError(dir / "summary.json", "metrics.per_trial: missing or not a list");
+    for (const nlohmann::json& t : per_trial) {
+      if (!t.is_object() || !t.contains("trial") || !t["trial"].is_number_integer() ||
+          !out.emplace(t["trial"].get<int>(), t).second) {
+        throw InputError(dir / "summary.json", "metrics.per_trial: an entry without its trial, or one given twice");
+      }
+    }
+  }
+  return out;
+}
 
 std::string Shard::ToString() const { return fmt::format("{}/{}", index + 1, count); }
 
@@ -70,6 +111,18 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
     }
     ordered[static_cast<std::size_t>(shard.index)] = dir;
   }
+  if (fs::exists(ordered.front() / "door_shard_state.json")) {
+    MergeDoorShards(ordered, out_dir);
+    return fmt::format("merged {} eval doors shards into {}", count, out_dir.string());
+  }
+  if (reference.value("eval", "") == "doors_corridor") {
+    MergeDoorCorridorShards(ordered, out_dir);
+    return fmt::format("merged {} eval doors --sim shards into {}", count, out_dir.string());
+  }
+  if (reference.value("mode", "") == "sim" && reference.value("scenario", "") == "person_follow") {
+    MergePersonSimShards(ordered, out_dir);
+    return fmt::format("merged {} eval person --sim shards into {}", count, out_dir.string());
+  }
   if (reference.value("mode", "") == "sim") {
     MergePathfollowShards(ordered, out_dir);
     return fmt::format("merged {} eval pathfollow --sim shards into {}", count, out_dir.string());
@@ -79,7 +132,7 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
     return fmt::format("merged {} bench klt shards into {}", count, out_dir.string());
   }
   throw InputError(ordered.front() / "summary.json",
-                   "not a shard of eval pathfollow --sim or bench klt (nothing else shards yet)");
+                   "not a shard of eval pathfollow --sim, eval doors, eval person --sim or bench klt");
 }
 
 }  // namespace otsv::eval

@@ -39,6 +39,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+const std::vector<std::string> kTrialsHeader = {
+    "trial",  "person",         "shirt",         "speed_mps",  "succeeded",      "time_followed_s", "failure",
+    "frames", "tracking_share", "in_view_share", "detections", "precision_20px", "mean_distance_m", "path_length_m"};
+
 // Trial t: person t % 6 (white, white, yellow, blue, textured, background-coloured shirt,
 // Sec. 4.5 and Fig. 4.7), at 0.5 or 0.8 m/s, alternating so that ten trials give the first
 // four people both speeds and the last two one each.
@@ -135,28 +139,32 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
   if (!o.Check(&error)) throw InputError("eval person: " + error);
   EnsureOutputDir(out_dir);
   const auto wall0 = Clock::now();
-  std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(o.trials));
+  std::vector<std::size_t> owned;  // this shard's trials
+  for (std::size_t i = 0; i < static_cast<std::size_t>(o.trials); ++i) {
+    if (o.shard.OwnsRoundRobin(i)) owned.push_back(i);
+  }
+  std::vector<TrialOutcome> outcomes(owned.size());
   Progress progress("eval person --sim trials", outcomes.size(), o.progress);
   const std::vector<std::string> errors = RunTasks(
       outcomes.size(), o.jobs,
-      [&](std::size_t i) {
-        outcomes[i] = RunTrial(o, static_cast<int>(i), out_dir / fmt::format("trial_{:02d}.csv", i));
+      [&](std::size_t k) {
+        const std::size_t i = owned[k];
+        outcomes[k] = RunTrial(o, static_cast<int>(i), out_dir / fmt::format("trial_{:02d}.csv", i));
       },
       &progress);
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    if (!errors[i].empty()) throw InputError(fmt::format("eval person: trial {}: {}", i, errors[i]));
+  for (std::size_t k = 0; k < errors.size(); ++k) {
+    if (!errors[k].empty()) throw InputError(fmt::format("eval person: trial {}: {}", owned[k], errors[k]));
   }
 
   PersonEvalResult result;
-  result.table = CsvTable({"trial", "person", "shirt", "speed_mps", "succeeded", "time_followed_s", "failure",
-                           "frames", "tracking_share", "in_view_share", "detections", "precision_20px",
-                           "mean_distance_m", "path_length_m"});
+  result.table = CsvTable(kTrialsHeader);
   int succeeded = 0;
   double bsfs_s = 0;
   std::size_t frames = 0;
   nlohmann::json per_trial = nlohmann::json::array();
-  for (std::size_t i = 0; i < outcomes.size(); ++i) {
-    const TrialOutcome& t = outcomes[i];
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    const std::size_t i = owned[k];
+    const TrialOutcome& t = outcomes[k];
     const TrialSpec spec = SpecOf(static_cast<int>(i));
     const TrackingScores s = ScoreTracking(t.truth, t.boxes);
     succeeded += t.succeeded;
@@ -177,7 +185,7 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                          std::to_string(t.detections), FormatNumber(s.precision_20px), FormatNumber(t.mean_distance_m),
                          FormatNumber(t.path_length_m)});
   }
-  result.summary.metrics["trials"] = o.trials;
+  result.summary.metrics["trials"] = owned.size();
   result.summary.metrics["trials_succeeded"] = succeeded;
   result.summary.metrics["per_trial"] = per_trial;
   result.summary.timing[fmt::format("fps_bsfs_{}x{}", o.width_px, o.height_px)] =
@@ -197,9 +205,57 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"k1", o.bsfs.control.k1},
                            {"k2", o.bsfs.control.k2},
                            {"robot", "P3-AT limits 0.75 m/s, 30 deg/s"}};
+  if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
   result.table.Write(out_dir / "trials.csv");
   WriteSummary(out_dir, result.summary);
   return result;
+}
+
+void MergePersonSimShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  const auto rows = ReadShardRowsByTrial(shard_dirs, "trials.csv", kTrialsHeader);
+  const auto per_trial = ReadShardPerTrial(shard_dirs);
+  EnsureOutputDir(out_dir);
+  Summary merged;
+  CsvTable table(kTrialsHeader);
+  int succeeded = 0;
+  for (const auto& [t, trial_rows] : rows) {
+    if (trial_rows.size() != 1 || !per_trial.count(t)) {
+      throw InputError(fmt::format("eval merge: trial {}: not one row in trials.csv and one per_trial entry", t));
+    }
+    table.AddRow(trial_rows[0]);
+    merged.metrics["per_trial"].push_back(per_trial.at(t));
+    succeeded += trial_rows[0][4] == "1";
+  }
+  double frames = 0, bsfs_s = 0, wall_s = 0;
+  std::string fps_key;
+  for (const fs::path& dir : shard_dirs) {
+    const Summary s = ReadSummary(dir / "summary.json");
+    for (const auto& [key, v] : s.timing.items()) {
+      if (key.rfind("fps_bsfs_", 0) == 0) fps_key = key;
+    }
+    const double f = s.timing.value("frames", 0.0), fps = fps_key.empty() ? 0.0 : s.timing.value(fps_key, 0.0);
+    frames += f;
+    if (fps > 0) bsfs_s += f / fps;
+    wall_s += s.timing.value("wall_s", 0.0);
+    if (merged.config.empty()) merged.config = s.config;
+  }
+  // Copied after every check, so that a bad shard leaves nothing half-merged behind.
+  for (const auto& [t, trial_rows] : rows) {
+    const std::string name = fmt::format("trial_{:02d}.csv", t);
+    for (const fs::path& dir : shard_dirs) {
+      if (fs::exists(dir / name)) fs::copy_file(dir / name, out_dir / name, fs::copy_options::overwrite_existing);
+    }
+  }
+  merged.metrics["trials"] = rows.size();
+  merged.metrics["trials_succeeded"] = succeeded;
+  if (!fps_key.empty()) merged.timing[fps_key] = bsfs_s > 0 ? frames / bsfs_s : 0.0;
+  merged.timing["frames"] = static_cast<std::size_t>(frames);
+  merged.timing["wall_s_sum_over_shards"] = wall_s;
+  merged.config.erase("shard");
+  merged.config.erase("command");
+  merged.config["merged_shards"] = shard_dirs.size();
+  table.Write(out_dir / "trials.csv");
+  WriteSummary(out_dir, merged);
 }
 
 }  // namespace otsv::eval

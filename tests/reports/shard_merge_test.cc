@@ -6,10 +6,15 @@
 #include <filesystem>
 #include <string>
 
+#include "otsv/eval/csv_reader.h"
+#include "otsv/eval/doors.h"
+#include "otsv/eval/doors_corridor.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/person.h"
 #include "otsv/eval/shard.h"
+#include "otsv/sim/door_db.h"
 #include "test_util.h"
 
 namespace otsv::eval {
@@ -112,6 +117,98 @@ TEST_F(ShardMergeTest, PathfollowShardsAndJobsGiveOneRunsResults) {
   ExpectSameFiles(dir_ / "jobs2", dir_ / "merged",
                   {"table_3_1.csv", "trials.csv", "error_vs_distance.csv", "paths.csv"});
   EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").config.value("merged_shards", 0), 2);
+}
+
+TEST_F(ShardMergeTest, PersonSimShardsAndJobsGiveOneRunsResults) {
+  PersonSimOptions o;
+  o.trials = 3;
+  o.duration_s = 2.0;
+  o.width_px = 160;
+  o.height_px = 120;
+  o.log_every = 1;
+  o.jobs = 2;
+  RunPersonSimEval(o, dir_ / "jobs2");
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {1, 0}) {
+    o.shard = {k, 2};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    RunPersonSimEval(o, shards.back());
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "shard0/trial_02.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "shard0/trial_01.csv"));
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("person"), std::string::npos);
+  ExpectSameFiles(dir_ / "jobs2", dir_ / "merged", {"trials.csv", "trial_00.csv", "trial_01.csv", "trial_02.csv"});
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").metrics.value("trials", 0), 3);
+}
+
+TEST_F(ShardMergeTest, DoorCorridorShardsAndJobsGiveOneRunsResults) {
+  DoorCorridorOptions o;
+  o.trials = 3;
+  o.start_along_m = 2.1;
+  o.max_distance_m = 0.3;
+  o.jobs = 2;
+  const DoorCorridorResult one = RunDoorCorridorEval(o, dir_ / "jobs2");
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {0, 1}) {
+    o.shard = {k, 2};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    RunDoorCorridorEval(o, shards.back());
+  }
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("doors --sim"), std::string::npos);
+  ExpectSameFiles(dir_ / "jobs2", dir_ / "merged", {"trials.csv"});
+  EXPECT_EQ(ReadAll(dir_ / "jobs2" / "tracks.csv"), ReadAll(dir_ / "merged" / "tracks.csv"));
+  EXPECT_EQ(one.summary.metrics.at("trials").get<int>(), 3);
+}
+
+// eval doors --db: images in parallel and in three blocks give one run's files, including
+// Fig. 5.14's mean over images that fall in different shards and the example images.
+TEST_F(ShardMergeTest, DoorShardsAndJobsGiveOneRunsResults) {
+  sim::DoorDbOptions db;
+  db.n = 9;
+  db.seed = 3;
+  sim::WriteDoorDb(db, dir_ / "db");
+  DoorEvalOptions o;
+  o.db = dir_ / "db";
+  o.split = "all";
+  o.methods = {"adaboost", "ddmcmc_90"};
+  o.calibration = "both";
+  o.ablation = true;
+  o.convergence = true;
+  o.convergence_images = 5;
+  o.convergence_iterations = 40;
+  o.detector.mcmc.max_iterations = 300;
+  const DoorEvalResult one = RunDoorEval(o, dir_ / "jobs1");
+  o.jobs = 2;
+  RunDoorEval(o, dir_ / "jobs2");
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {2, 0, 1}) {
+    o.shard = {k, 3};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    const DoorEvalResult part = RunDoorEval(o, shards.back());
+    EXPECT_EQ(part.methods[0].images, 3);  // its block only
+  }
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("eval doors"), std::string::npos);
+  const auto files = {"detections_adaboost.csv", "detections_ddmcmc_90.csv", "detections_ddmcmc_uncalibrated.csv",
+                      "roc_adaboost.csv", "roc_ddmcmc_90.csv", "roc_ddmcmc_uncalibrated.csv", "candidates_roc.csv",
+                      "table_5_1.csv", "ablation.csv", "ablation_roc.csv", "convergence.csv", "examples.csv"};
+  ExpectSameFiles(dir_ / "jobs1", dir_ / "jobs2", files);
+  ExpectSameFiles(dir_ / "jobs1", dir_ / "merged", files);
+  // The same example images, drawn.
+  const CsvData examples = ReadCsvFile(dir_ / "jobs1" / "examples.csv");
+  ASSERT_FALSE(examples.rows.empty());
+  for (const auto& row : examples.rows) {
+    EXPECT_EQ(ReadAll(dir_ / "jobs1" / row[0]), ReadAll(dir_ / "merged" / row[0])) << row[0];
+  }
+  // Nine images with doors and five convergence images: the mean is over all five.
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").metrics.value("convergence_images", 0), 5);
+  EXPECT_EQ(one.methods[0].images, 9);
+
+  // A shard missing from the merge, and a folder that is not a shard.
+  EXPECT_THROW(MergeShards({shards[0], shards[1]}, dir_ / "bad"), InputError);
+  EXPECT_THROW(MergeShards({dir_ / "jobs1"}, dir_ / "bad"), InputError);
 }
 
 }  // namespace

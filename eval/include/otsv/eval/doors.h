@@ -10,8 +10,14 @@
 //   candidates_roc.csv       the line-pair candidates scored by E(d): TPR against FPR
 //   table_5_1.csv            TP and FP of each method at its operating threshold
 //   ablation.csv             (--ablation) single-cue and K1..K8 candidate-level EERs
+//   ablation_roc.csv         (--ablation) the candidate ROC of each single cue and K
 //   convergence.csv          (--convergence) mean best score against iteration
+//   examples.csv, examples/  images drawn with one method's detections: hits, misses and
+//                            false positives (the report's example page)
 //   summary.json             metrics per method, timing, config
+//
+// --jobs N processes N images at once and --shard K/N the K-th block of the images (then
+// `otsv eval merge`); both give the files and metrics of one --jobs 1 run.
 
 #include <cstdint>
 #include <filesystem>
@@ -25,6 +31,7 @@
 #include "otsv/doors/weights.h"
 #include "otsv/eval/door_dataset.h"
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::eval {
 
@@ -47,6 +54,8 @@ struct DoorEvalOptions {
   int max_images = 0;      // 0: all of the split
   int max_width_px = 320;  // larger images are scaled down to this width first
   doors::DetectorOptions detector;
+  int jobs = 1;  // images in parallel
+  Shard shard;   // this run's block of the images; a shard leaves the merge to eval merge
   std::ostream* progress = nullptr;
 
   bool Check(std::string* error) const;
@@ -70,7 +79,12 @@ struct DoorEvalResult {
   std::string BriefReport() const;
 };
 
+// A shard (options.shard.count > 1) writes its detections, examples and a state file for
+// MergeDoorShards; its result and summary hold its own images only.
 DoorEvalResult RunDoorEval(const DoorEvalOptions& options, const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of eval doors --db shards (ordered by shard index): what one run writes.
+void MergeDoorShards(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out_dir);
 
 struct DoorTrainOptions {
   std::filesystem::path db;  // empty: generate a simulator database into a temp folder

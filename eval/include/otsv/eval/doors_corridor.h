@@ -19,10 +19,12 @@
 #include <filesystem>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "otsv/doors/detector.h"
 #include "otsv/doors/tracker.h"
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::eval {
 
@@ -42,6 +44,7 @@ struct DoorCorridorOptions {
   doors::DoorTrackerOptions tracker;
   double match_iou = 0.5;
   int jobs = 1;  // trials in parallel; the results do not depend on it
+  Shard shard;   // only the trials i with i % N == K - 1 (round-robin); then eval merge
   std::ostream* progress = nullptr;
 
   bool Check(std::string* error) const;
@@ -54,5 +57,9 @@ struct DoorCorridorResult {
 };
 
 DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& options, const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of eval doors --sim shards: the files and metrics of one run.
+void MergeDoorCorridorShards(const std::vector<std::filesystem::path>& shard_dirs,
+                             const std::filesystem::path& out_dir);
 
 }  // namespace otsv::eval

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 #include "otsv/person/bsfs.h"
 #include "otsv/sim/person.h"
 
@@ -77,6 +78,7 @@ struct PersonSimOptions {
   // Every this many frames a line of trial_NN.csv.
   int log_every = 10;
   int jobs = 1;  // trials in parallel; the results do not depend on it
+  Shard shard;   // only the trials i with i % N == K - 1 (round-robin); then eval merge
   std::ostream* progress = nullptr;
   bool Check(std::string* error) const;
 };
@@ -97,7 +99,10 @@ PersonEvalResult RunPersonSeqEval(const std::filesystem::path& seq_dir, const Pe
 PersonEvalResult RunPersonOtbEval(const std::filesystem::path& otb_dir, const PersonOtbOptions& options,
                                   const std::filesystem::path& out_dir);
 
-// Writes trials.csv, trial_NN.csv and summary.json.
+// Writes trials.csv, trial_NN.csv and summary.json. A shard writes its own trials only.
 PersonEvalResult RunPersonSimEval(const PersonSimOptions& options, const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of eval person --sim shards: the files and metrics of one run.
+void MergePersonSimShards(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out_dir);
 
 }  // namespace otsv::eval

@@ -6,8 +6,11 @@
 // the same CSV files, byte for byte. Timing is the shards' (summed or taken from shard 1, as
 // MergeShards says per eval); it is measured, not reproduced.
 
+#include <nlohmann/json.hpp>
+
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,5 +41,15 @@ Shard ParseShard(const std::string& text);
 // match. Returns a one-line description of what was merged.
 std::string MergeShards(const std::vector<std::filesystem::path>& shard_dirs,
                         const std::filesystem::path& out_dir);
+
+// For the merges of trial-based evals: the rows of `file` (a CSV whose first column is the
+// trial number) from every shard folder, by trial. Throws InputError naming the file when its
+// header is not `header`, a trial cell is not a number, or two shards hold the same trial.
+std::map<int, std::vector<std::vector<std::string>>> ReadShardRowsByTrial(
+    const std::vector<std::filesystem::path>& shard_dirs, const std::string& file,
+    const std::vector<std::string>& header);
+
+// The summaries' metrics.per_trial entries, by their "trial" field; throws InputError as above.
+std::map<int, nlohmann::json> ReadShardPerTrial(const std::vector<std::filesystem::path>& shard_dirs);
 
 }  // namespace otsv::eval

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/base/number.h"
 #include "otsv/datasets/yolo_folder.h"
 
@@ -20,14 +21,9 @@ namespace {
 namespace fs = std::filesystem;
 
 bool IsSimulatorDb(const fs::path& root) {
-  std::ifstream in(root / "db.json");
-  if (!in) return false;
-  try {
-    const auto j = nlohmann::json::parse(in);
-    return j.is_object() && j.value("format", "") == "otsv-door-db";
-  } catch (const nlohmann::json::exception&) {
-    throw InputError(root / "db.json", "not valid JSON");
-  }
+  if (!fs::exists(root / "db.json")) return false;
+  const nlohmann::json j = ReadJsonFile(root / "db.json", "the door database header");
+  return j.is_object() && j.value("format", "") == "otsv-door-db";
 }
 
 std::vector<std::string> Fields(const std::string& line) {
@@ -112,11 +108,9 @@ DoorDataset ReadSimulatorDb(const fs::path& root, const DoorDatasetOptions& o) {
   ds.root = root;
   ds.simulator = true;
   const fs::path db_json = root / "db.json";
-  std::ifstream in(db_json);
-  if (!in) throw InputError(db_json, "cannot open");
+  const nlohmann::json j = ReadJsonFile(db_json, "the door database header");
   int width = 0, height = 0;
   try {
-    const auto j = nlohmann::json::parse(in);
     // Integers checked before the cast (a string, 1e30 or 2^32 + 16 would throw, be undefined
     // behaviour or wrap round).
     auto size = [&](const char* key) {

@@ -4,11 +4,11 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 
 namespace otsv::eval {
 namespace {
@@ -101,14 +101,7 @@ void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary) 
 }
 
 Summary ReadSummary(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open summary");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for "1e999"
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "summary");
   Summary s;
   for (const char* key : {"metrics", "timing", "config"}) {
     if (!j.contains(key) || !j[key].is_object()) {

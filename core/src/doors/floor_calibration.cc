@@ -5,12 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/geometry/homography.h"
 
 namespace otsv::doors {
@@ -108,16 +107,7 @@ void WriteFloorCalibration(const std::filesystem::path& path, const FloorCalibra
 }
 
 FloorCalibrationFile ReadFloorCalibration(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open the floor calibration");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "the floor calibration");
   if (!j.is_object()) throw InputError(path, "not a JSON object");
   if (!j.contains("format") || j["format"] != kFormat) throw InputError(path, std::string("format: not an ") + kFormat + " file");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kVersion) {

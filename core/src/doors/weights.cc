@@ -9,6 +9,7 @@
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 
 namespace otsv::doors {
 namespace {
@@ -66,12 +67,7 @@ DoorWeights ReadDoorWeights(const std::filesystem::path& path) {
 }
 
 DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ParseJson(text, path);
   if (!j.is_object()) throw InputError(path, "not a JSON object");
   if (!j.contains("format") || j["format"] != kFormat) {
     throw InputError(path, std::string("format: not an ") + kFormat + " file");

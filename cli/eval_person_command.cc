@@ -46,6 +46,7 @@ int RunPerson(const PersonArgs& a) {
   if (!a.otb_dir.empty()) {
     eval::PersonOtbOptions o;
     o.baselines = SplitList(a.baselines);
+    o.jobs = a.sim.jobs;
     o.progress = progress;
     if (!o.Check(&error)) throw UsageError(error);
     r = eval::RunPersonOtbEval(a.otb_dir, o, a.out_dir);
@@ -98,7 +99,7 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--walkers", a->sim.other_walkers, "--sim: other people walking around")->capture_default_str();
   cmd->add_option("--follow-distance", a->sim.criterion.follow_distance_m, "--sim: success needs the person within this, m")
       ->capture_default_str();
-  cmd->add_option("--jobs", a->sim.jobs, "--sim: trials in parallel (results do not depend on it)")
+  cmd->add_option("--jobs", a->sim.jobs, "--sim: trials, --otb: sequences in parallel (results do not depend on it)")
       ->capture_default_str();
   cmd->add_option("--shard", a->shard,
                   "--sim: K/N, only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")

@@ -43,6 +43,11 @@ void CsvTable::AddRow(std::vector<std::string> cells) {
   rows_.push_back(std::move(cells));
 }
 
+void CsvTable::Append(const CsvTable& other) {
+  if (other.header_ != header_) throw std::invalid_argument("CSV tables with different headers");
+  rows_.insert(rows_.end(), other.rows_.begin(), other.rows_.end());
+}
+
 std::string CsvTable::ToString() const {
   std::string out;
   AppendRow(header_, &out);

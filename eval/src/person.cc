@@ -12,6 +12,7 @@
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/datasets/otb_sequence.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/eval/tracking_metrics.h"
 #include "otsv/image/image_io.h"
 #include "otsv/io/logged_run.h"
@@ -108,7 +109,13 @@ std::string Brief(const CsvTable& t) { return fmt::format("{} tracker rows", t.n
 }  // namespace
 
 bool PersonSeqOptions::Check(std::string* error) const { return bsfs.Check(error) && CheckBaselines(baselines, error); }
-bool PersonOtbOptions::Check(std::string* error) const { return bsfs.Check(error) && CheckBaselines(baselines, error); }
+bool PersonOtbOptions::Check(std::string* error) const {
+  if (jobs < 1) {
+    if (error) *error = "--jobs must be >= 1";
+    return false;
+  }
+  return bsfs.Check(error) && CheckBaselines(baselines, error);
+}
 
 std::string PersonEvalResult::BriefReport() const {
   std::string out;
@@ -231,13 +238,20 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
   std::sort(seq_dirs.begin(), seq_dirs.end());
   if (seq_dirs.empty()) throw InputError(otb_dir, "holds no OTB sequence (a folder with groundtruth_rect.txt)");
 
-  PersonEvalResult result;
-  result.table = TrackersTable();
-  CsvTable frames = FramesTable();
-  double bsfs_s = 0;
-  std::size_t bsfs_frames = 0;
+  // Each sequence on its own (--jobs at once), then put together in name order.
+  struct SequenceResult {
+    CsvTable table = TrackersTable();
+    CsvTable frames = FramesTable();
+    std::string name;
+    nlohmann::json metrics;
+    double bsfs_s = 0;
+    std::size_t bsfs_frames = 0;
+  };
+  std::vector<SequenceResult> parts(seq_dirs.size());
   Progress prog("eval person --otb", seq_dirs.size(), o.progress);
-  for (const fs::path& dir : seq_dirs) {
+  const std::vector<std::string> failures = RunTasks(seq_dirs.size(), o.jobs, [&](std::size_t i) {
+    const fs::path& dir = seq_dirs[i];
+    SequenceResult& part = parts[i];
     const datasets::OtbSequence seq = datasets::ReadOtbSequence(dir);
     std::vector<cv::Mat> bgr;
     for (const fs::path& f : seq.frames) bgr.push_back(image::ReadImage(f, image::ColorMode::kBgr));
@@ -254,8 +268,8 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
         r.boxes.push_back(BoxOf(bsfs.ProcessMono(gray)));
       }
       r.seconds = Seconds(t0);
-      bsfs_s += r.seconds;
-      bsfs_frames += bgr.size();
+      part.bsfs_s += r.seconds;
+      part.bsfs_frames += bgr.size();
       runs.push_back(std::move(r));
     }
     for (const std::string& name : o.baselines) runs.push_back(RunBaseline(name, bgr, seq.ground_truth[0]));
@@ -273,16 +287,32 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
       std::vector<cv::Rect2d> truth(seq.ground_truth.begin() + (stored.start_frame - 1),
                                     seq.ground_truth.begin() + stored.end_frame);
       r.boxes.assign(r.boxes.begin() + (stored.start_frame - 1), r.boxes.begin() + stored.end_frame);
-      ScoreRuns(seq.name, truth, {r}, &result.table, &frames, &result.summary.metrics[seq.name]);
+      ScoreRuns(seq.name, truth, {r}, &part.table, &part.frames, &part.metrics);
     }
-    ScoreRuns(seq.name, seq.ground_truth, runs, &result.table, &frames, &result.summary.metrics[seq.name]);
-    result.summary.metrics[seq.name]["frames"] = seq.frames.size();
-    prog.Tick();
+    ScoreRuns(seq.name, seq.ground_truth, runs, &part.table, &part.frames, &part.metrics);
+    part.metrics["frames"] = seq.frames.size();
+    part.name = seq.name;
+  }, &prog);
+  for (std::size_t i = 0; i < failures.size(); ++i) {
+    if (!failures[i].empty()) throw InputError(failures[i]);  // the first failing sequence, by name
+  }
+  PersonEvalResult result;
+  result.table = TrackersTable();
+  CsvTable frames = FramesTable();
+  double bsfs_s = 0;
+  std::size_t bsfs_frames = 0;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    result.table.Append(parts[i].table);
+    frames.Append(parts[i].frames);
+    result.summary.metrics[parts[i].name] = parts[i].metrics;
+    bsfs_s += parts[i].bsfs_s;
+    bsfs_frames += parts[i].bsfs_frames;
   }
   result.summary.timing["fps_bsfs_mono"] = bsfs_s > 0 ? static_cast<double>(bsfs_frames) / bsfs_s : 0.0;
   result.summary.timing["wall_s"] = Seconds(wall0);
   result.summary.config = {{"mode", "otb"},
                            {"otb", otb_dir.string()},
+                           {"jobs", o.jobs},
                            {"baselines", o.baselines},
                            {"references", o.references},
                            {"bsfs", "tracking mode on one camera (motion only), from the first box"}};

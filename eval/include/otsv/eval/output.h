@@ -19,6 +19,8 @@ class CsvTable {
   explicit CsvTable(std::vector<std::string> header);
   // Throws std::invalid_argument when the row has a different number of cells.
   void AddRow(std::vector<std::string> cells);
+  // Appends the rows of a table with the same header; throws std::invalid_argument otherwise.
+  void Append(const CsvTable& other);
   std::string ToString() const;
   void Write(const std::filesystem::path& path) const;
 

@@ -54,6 +54,7 @@ struct PersonOtbOptions {
   }();
   std::vector<std::string> baselines = PersonBaselineNames();
   std::vector<std::string> references = {"STRUCK", "MEEM", "MUSTer"};
+  int jobs = 1;  // sequences in parallel; the results do not depend on it
   std::ostream* progress = nullptr;
   bool Check(std::string* error) const;
 };

@@ -91,6 +91,16 @@ TEST_F(PersonEvalTest, StoredOtbResultsReproduceTheReadmeFigures) {
   EXPECT_NEAR(c["precision_20px_muster"].get<double>(), 0.843, 0.0005);
   EXPECT_NEAR(c["success_auc_muster"].get<double>(), 0.619, 0.0005);
   EXPECT_TRUE(c.contains("precision_20px_bsfs_mono"));
+
+  // Both sequences at once: the same boxes and scores (BSFS's measured frame rate aside).
+  o.jobs = 2;
+  const PersonEvalResult r2 = RunPersonOtbEval(*root / "person" / "otb", o, dir_ / "otb2");
+  auto without_fps = [](nlohmann::json m) {
+    for (auto& [seq, v] : m.items()) v.erase("fps_bsfs_mono");
+    return m;
+  };
+  EXPECT_EQ(without_fps(r2.summary.metrics), without_fps(r.summary.metrics));
+  EXPECT_EQ(testing::ReadAll(dir_ / "otb2" / "frames.csv"), testing::ReadAll(dir_ / "otb" / "frames.csv"));
 }
 
 }  // namespace

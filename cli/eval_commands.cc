@@ -72,7 +72,9 @@ int RunPathfollow(const PathfollowArgs& args) {
     std::cout << r.BriefReport() << "wrote " << args.out_dir << "/transitions.csv and summary.json\n";
     return 0;
   }
-  if (!args.shard.empty() && args.scenario.empty()) throw UsageError("--shard: only with --sim");
+  if (!args.shard.empty() && args.scenario.empty() && args.grief_dir.empty()) {
+    throw UsageError("--shard: only with --sim or --grief");
+  }
   if (!args.grief_dir.empty()) {
     eval::GriefTurnOptions o;
     o.grief_path = args.grief_dir;
@@ -186,7 +188,8 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();
   pf->add_option("--shard", args->shard,
-                 "K/N: only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")
+                 "K/N: only the K-th of N parts of the trials (round-robin; --grief: contiguous blocks of the pairs); "
+                 "combine with otsv eval merge")
       ->type_name("K/N");
   pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(pf, [args] { return RunPathfollow(*args); });

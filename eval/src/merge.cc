@@ -13,6 +13,7 @@
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/pathfollow_grief.h"
 #include "otsv/eval/person.h"
 #include "otsv/eval/shard.h"
 
@@ -115,6 +116,10 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
     MergeDoorShards(ordered, out_dir);
     return fmt::format("merged {} eval doors shards into {}", count, out_dir.string());
   }
+  if (fs::exists(ordered.front() / "grief_shard_state.json")) {
+    MergeGriefShards(ordered, out_dir);
+    return fmt::format("merged {} eval pathfollow --grief shards into {}", count, out_dir.string());
+  }
   if (reference.value("eval", "") == "doors_corridor") {
     MergeDoorCorridorShards(ordered, out_dir);
     return fmt::format("merged {} eval doors --sim shards into {}", count, out_dir.string());
@@ -132,7 +137,7 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
     return fmt::format("merged {} bench klt shards into {}", count, out_dir.string());
   }
   throw InputError(ordered.front() / "summary.json",
-                   "not a shard of eval pathfollow --sim, eval doors, eval person --sim or bench klt");
+                   "not a shard of eval pathfollow --sim or --grief, eval doors, eval person --sim or bench klt");
 }
 
 }  // namespace otsv::eval

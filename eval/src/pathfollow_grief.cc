@@ -15,7 +15,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/base/progress.h"
 #include "otsv/datasets/place_pairs.h"
 #include "otsv/image/image_io.h"
@@ -542,74 +544,54 @@ GriefPairOutcome DecideGriefPair(const cv::Mat& milestone, const cv::Mat& curren
   return ctx.Run(method);
 }
 
-GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_dir) {
-  std::string error;
-  if (!o.Check(&error)) throw std::invalid_argument("grief options: " + error);
-  const auto t_start = Clock::now();
-  std::vector<GriefSet> sets = FindGriefSets(o.grief_path);
+namespace {
 
-  struct Job {
-    std::size_t set;
-    const datasets::PlacePair* pair;
-  };
-  std::vector<Job> jobs;
+// One pair of one set: the unit of --jobs and --shard.
+struct GriefJob {
+  std::size_t set;
+  const datasets::PlacePair* pair;
+};
+
+std::vector<GriefJob> GriefJobs(const std::vector<GriefSet>& sets, int max_pairs_per_set) {
+  std::vector<GriefJob> jobs;
   for (std::size_t si = 0; si < sets.size(); ++si) {
-    auto& pairs = sets[si].pairs.pairs;
-    const std::size_t n = o.max_pairs_per_set > 0
-                              ? std::min(pairs.size(), static_cast<std::size_t>(o.max_pairs_per_set))
-                              : pairs.size();
+    const auto& pairs = sets[si].pairs.pairs;
+    const std::size_t n = max_pairs_per_set > 0 ? std::min(pairs.size(), static_cast<std::size_t>(max_pairs_per_set))
+                                                : pairs.size();
     for (std::size_t k = 0; k < n; ++k) jobs.push_back({si, &pairs[k]});
   }
+  return jobs;
+}
 
-  // outcomes[job][method index]
-  std::vector<std::vector<GriefPairOutcome>> outcomes(jobs.size());
-  std::vector<std::optional<std::string>> failures(jobs.size());
-  const int saved_threads = cv::getNumThreads();
-  cv::setNumThreads(1);  // parallelism is ours, over pairs; OpenCV stays on one core per pair
-  Progress progress("grief turn", jobs.size(), o.progress);
-  std::mutex progress_mutex;
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t j = next++; j < jobs.size(); j = next++) {
-      try {
-        const cv::Mat m = image::ReadImage(jobs[j].pair->image_a, image::ColorMode::kGray);
-        const cv::Mat c = image::ReadImage(jobs[j].pair->image_b, image::ColorMode::kGray);
-        if (m.size() != c.size()) {
-          throw InputError(jobs[j].pair->image_b,
-                           fmt::format("size {}x{} differs from the milestone image {} ({}x{})",
-                                       c.cols, c.rows, jobs[j].pair->image_a.string(), m.cols, m.rows));
-        }
-        PairContext ctx(m, c, o);
-        for (GriefMethod method : o.methods) outcomes[j].push_back(ctx.Run(method));
-      } catch (const std::exception& e) {
-        failures[j] = e.what();
-      }
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      progress.Tick();
-    }
-  };
-  const int nthreads = std::min<int>(o.jobs, std::max<int>(1, static_cast<int>(jobs.size())));
-  std::vector<std::thread> threads;
-  for (int t = 1; t < nthreads; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
-  cv::setNumThreads(saved_threads);
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
-    if (failures[j]) throw InputError(*failures[j]);  // the first failing pair, in file order
-  }
+constexpr const char* kGriefShardStateFile = "grief_shard_state.json";
 
+// The pairs' outcomes into the two tables and summary.json (one run, or the merged shards).
+// `outcomes[job][method index]`; `config`: the summary's config.
+GriefTurnResult SummariseGrief(const std::vector<GriefMethod>& methods, double turn_min_dx_px, double still_max_dx_px,
+                               const std::vector<GriefSet>& sets, const std::vector<GriefJob>& jobs,
+                               const std::vector<std::vector<GriefPairOutcome>>& outcomes, nlohmann::json config,
+                               const fs::path& out_dir);
+
+}  // namespace
+
+namespace {
+
+GriefTurnResult SummariseGrief(const std::vector<GriefMethod>& methods, double turn_min_dx_px, double still_max_dx_px,
+                               const std::vector<GriefSet>& sets, const std::vector<GriefJob>& jobs,
+                               const std::vector<std::vector<GriefPairOutcome>>& outcomes, nlohmann::json config,
+                               const fs::path& out_dir) {
   GriefTurnResult out;
   out.pairs = CsvTable({"set", "place", "label", "dx_px", "dy_px", "method", "decision",
                         "correct", "heading_right_rad", "features_selected", "features_used",
                         "shift_estimate_px", "ms"});
-  const std::size_t nm = o.methods.size();
+  const std::size_t nm = methods.size();
   std::vector<std::vector<Tally>> tallies(sets.size() + 1, std::vector<Tally>(nm));  // last: all
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const datasets::PlacePair& p = *jobs[j].pair;
     for (std::size_t mi = 0; mi < nm; ++mi) {
       const GriefPairOutcome& r = outcomes[j][mi];
-      const bool turn = std::abs(p.dx_px) >= o.turn_min_dx_px;
-      const bool still = std::abs(p.dx_px) < o.still_max_dx_px;
+      const bool turn = std::abs(p.dx_px) >= turn_min_dx_px;
+      const bool still = std::abs(p.dx_px) < still_max_dx_px;
       const TurnDecision truth = p.dx_px > 0 ? TurnDecision::kRight : TurnDecision::kLeft;
       const char* correct = "";  // scored only in the two classes
       if (turn) correct = r.decision == truth ? "1" : "0";
@@ -635,7 +617,7 @@ GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_
         }
       }
       out.pairs.AddRow({sets[jobs[j].set].name, p.place, p.label, FormatNumber(p.dx_px),
-                        p.dy_px ? FormatNumber(*p.dy_px) : "", std::string(ToString(o.methods[mi])),
+                        p.dy_px ? FormatNumber(*p.dy_px) : "", std::string(ToString(methods[mi])),
                         std::string(ToString(r.decision)), correct, FormatNumber(r.heading_right_rad),
                         std::to_string(r.features_selected), std::to_string(r.features_used),
                         FormatNumber(r.shift_estimate_px), FormatNumber(r.seconds * 1e3, 4)});
@@ -650,13 +632,13 @@ GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_
   nlohmann::json& timing = out.summary.timing;
   std::size_t default_mi = 0;
   for (std::size_t mi = 0; mi < nm; ++mi) {
-    if (o.methods[mi] == GriefMethod::kShiftKlt) default_mi = mi;
+    if (methods[mi] == GriefMethod::kShiftKlt) default_mi = mi;
   }
   for (std::size_t si = 0; si <= sets.size(); ++si) {
     const std::string set_name = si < sets.size() ? sets[si].name : "all";
     for (std::size_t mi = 0; mi < nm; ++mi) {
       const Tally& t = tallies[si][mi];
-      const std::string method(ToString(o.methods[mi]));
+      const std::string method(ToString(methods[mi]));
       const double ms = t.pairs ? 1e3 * t.seconds / t.pairs : std::nan("");
       out.sets.AddRow({set_name, method, std::to_string(t.pairs), std::to_string(t.turn_pairs),
                        std::to_string(t.turn_correct), std::to_string(t.turn_none),
@@ -682,11 +664,65 @@ GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_
       }
     }
   }
-  metrics["default_method"] = std::string(ToString(o.methods[default_mi]));
-  timing["total_s"] = Seconds(t_start, Clock::now());
-  timing["jobs"] = o.jobs;
+  metrics["default_method"] = std::string(ToString(methods[default_mi]));
   timing["note"] = "ms_per_pair: wall time of one method on one pair at one thread, image "
                    "decoding excluded; the SIFT methods each include the full SIFT cost";
+
+  out.summary.config = std::move(config);
+  EnsureOutputDir(out_dir);
+  out.pairs.Write(out_dir / "grief_pairs.csv");
+  out.sets.Write(out_dir / "grief_sets.csv");
+  return out;
+}
+
+}  // namespace
+
+GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_dir) {
+  std::string error;
+  if (!o.Check(&error)) throw std::invalid_argument("grief options: " + error);
+  const auto t_start = Clock::now();
+  std::vector<GriefSet> sets = FindGriefSets(o.grief_path);
+
+  const std::vector<GriefJob> jobs = GriefJobs(sets, o.max_pairs_per_set);
+  // This shard's block of the pairs.
+  const std::size_t begin = o.shard.BlockBegin(jobs.size()), end = o.shard.BlockEnd(jobs.size());
+
+  // outcomes[job][method index]
+  std::vector<std::vector<GriefPairOutcome>> outcomes(jobs.size());
+  std::vector<std::optional<std::string>> failures(jobs.size());
+  const int saved_threads = cv::getNumThreads();
+  cv::setNumThreads(1);  // parallelism is ours, over pairs; OpenCV stays on one core per pair
+  Progress progress("grief turn", end - begin, o.progress);
+  std::mutex progress_mutex;
+  std::atomic<std::size_t> next{begin};
+  auto worker = [&] {
+    for (std::size_t j = next++; j < end; j = next++) {
+      try {
+        const cv::Mat m = image::ReadImage(jobs[j].pair->image_a, image::ColorMode::kGray);
+        const cv::Mat c = image::ReadImage(jobs[j].pair->image_b, image::ColorMode::kGray);
+        if (m.size() != c.size()) {
+          throw InputError(jobs[j].pair->image_b,
+                           fmt::format("size {}x{} differs from the milestone image {} ({}x{})",
+                                       c.cols, c.rows, jobs[j].pair->image_a.string(), m.cols, m.rows));
+        }
+        PairContext ctx(m, c, o);
+        for (GriefMethod method : o.methods) outcomes[j].push_back(ctx.Run(method));
+      } catch (const std::exception& e) {
+        failures[j] = e.what();
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.Tick();
+    }
+  };
+  const int nthreads = std::min<int>(o.jobs, std::max<int>(1, static_cast<int>(end - begin)));
+  std::vector<std::thread> threads;
+  for (int t = 1; t < nthreads; ++t) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  cv::setNumThreads(saved_threads);
+  for (std::size_t j = begin; j < end; ++j) {
+    if (failures[j]) throw InputError(*failures[j]);  // the first failing pair, in file order
+  }
 
   nlohmann::json methods = nlohmann::json::array();
   for (GriefMethod m : o.methods) methods.push_back(std::string(ToString(m)));
@@ -695,7 +731,7 @@ GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_
     set_json.push_back({{"name", s.name}, {"dir", s.dir.string()},
                         {"pairs", s.pairs.pairs.size()}});
   }
-  out.summary.config = {
+  nlohmann::json config = {
       {"grief_path", o.grief_path.string()},
       {"sets", set_json},
       {"methods", methods},
@@ -734,10 +770,99 @@ GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& o, const fs::path& out_
         {"shift_within_35px_share", "share of pairs whose shift estimate is within 35 px of dx "
                                     "(the upstream GRIEF registration criterion), a diagnostic"}}}};
 
-  EnsureOutputDir(out_dir);
-  out.pairs.Write(out_dir / "grief_pairs.csv");
-  out.sets.Write(out_dir / "grief_sets.csv");
+  if (!o.shard.All()) {
+    // The shard's outcomes, exact, for eval merge; its own tables cover its pairs only.
+    config["shard"] = o.shard.ToString();
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t j = begin; j < end; ++j) {
+      nlohmann::json per_method = nlohmann::json::array();
+      for (const GriefPairOutcome& r : outcomes[j]) {
+        per_method.push_back({static_cast<int>(r.decision), JsonNumber(r.heading_right_rad), r.features_selected,
+                              r.features_used, JsonNumber(r.shift_estimate_px), r.seconds});
+      }
+      rows.push_back(per_method);
+    }
+    EnsureOutputDir(out_dir);
+    WriteFileAtomic(out_dir / kGriefShardStateFile,
+                    nlohmann::json({{"format", "otsv-grief-shard-state"},
+                                    {"version", 1},
+                                    {"begin", begin},
+                                    {"end", end},
+                                    {"jobs", jobs.size()},
+                                    {"outcomes", rows}})
+                            .dump() +
+                        "\n");
+  }
+  std::vector<GriefJob> own(jobs.begin() + static_cast<std::ptrdiff_t>(begin), jobs.begin() + static_cast<std::ptrdiff_t>(end));
+  std::vector<std::vector<GriefPairOutcome>> own_outcomes(outcomes.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                          outcomes.begin() + static_cast<std::ptrdiff_t>(end));
+  GriefTurnResult out = SummariseGrief(o.methods, o.turn_min_dx_px, o.still_max_dx_px, sets, own, own_outcomes,
+                                       std::move(config), out_dir);
+  out.summary.timing["total_s"] = Seconds(t_start, Clock::now());
+  out.summary.timing["jobs"] = o.jobs;
   WriteSummary(out_dir, out.summary);  // last: its presence marks a complete output
+  return out;
+}
+
+GriefTurnResult MergeGriefShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  const Summary first = ReadSummary(shard_dirs.front() / "summary.json");
+  nlohmann::json config = first.config;
+  std::vector<GriefMethod> methods;
+  double turn_min_dx_px = 0, still_max_dx_px = 0;
+  std::vector<GriefSet> sets;
+  std::vector<GriefJob> jobs;
+  try {
+    for (const auto& m : config.at("methods")) methods.push_back(ParseGriefMethod(m.get<std::string>()));
+    turn_min_dx_px = config.at("turn_min_dx_px").get<double>();
+    still_max_dx_px = config.at("still_max_dx_px").get<double>();
+    // The pairs are read again from the data (which the shards' machines shared).
+    sets = FindGriefSets(config.at("grief_path").get<std::string>());
+    jobs = GriefJobs(sets, config.at("max_pairs_per_set").get<int>());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(shard_dirs.front() / "summary.json", std::string("config: ") + e.what());
+  }
+  std::vector<std::vector<GriefPairOutcome>> outcomes(jobs.size());
+  std::size_t next = 0;
+  double total_s = 0;
+  for (const fs::path& dir : shard_dirs) {
+    const fs::path path = dir / kGriefShardStateFile;
+    const nlohmann::json state = ReadJsonFile(path, "the shard state (not an eval pathfollow --grief --shard output?)");
+    try {
+      const std::size_t begin = state.at("begin").get<std::size_t>(), end = state.at("end").get<std::size_t>();
+      if (state.at("format") != "otsv-grief-shard-state" || state.at("jobs").get<std::size_t>() != jobs.size() ||
+          begin != next || end < begin || end > jobs.size() || state.at("outcomes").size() != end - begin) {
+        throw InputError(path, fmt::format("not pairs {}.. of the {} pairs the data holds now", next, jobs.size()));
+      }
+      for (std::size_t j = begin; j < end; ++j) {
+        const auto& per_method = state["outcomes"][j - begin];
+        if (per_method.size() != methods.size()) throw InputError(path, "outcomes: not one per method");
+        for (const auto& x : per_method) {
+          GriefPairOutcome r;
+          const int d = x.at(0).get<int>();
+          if (d < -1 || d > 1) throw InputError(path, "outcomes: decision not -1, 0 or 1");
+          r.decision = static_cast<TurnDecision>(d);
+          r.heading_right_rad = x.at(1).is_null() ? std::nan("") : x.at(1).get<double>();
+          r.features_selected = x.at(2).get<int>();
+          r.features_used = x.at(3).get<int>();
+          r.shift_estimate_px = x.at(4).is_null() ? std::nan("") : x.at(4).get<double>();
+          r.seconds = x.at(5).get<double>();
+          outcomes[j].push_back(r);
+        }
+      }
+      next = end;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path, std::string("malformed shard state: ") + e.what());
+    }
+    total_s += ReadSummary(dir / "summary.json").timing.value("total_s", 0.0);
+  }
+  if (next != jobs.size()) throw InputError(shard_dirs.back(), "the shards end before the last pair");
+  config.erase("shard");
+  config.erase("command");
+  config["merged_shards"] = shard_dirs.size();
+  GriefTurnResult out =
+      SummariseGrief(methods, turn_min_dx_px, still_max_dx_px, sets, jobs, outcomes, std::move(config), out_dir);
+  out.summary.timing["total_s_sum_over_shards"] = total_s;
+  WriteSummary(out_dir, out.summary);
   return out;
 }
 

@@ -1,12 +1,12 @@
 // The GRIEF turn-direction eval: decisions on synthetic pairs of known shift, the files it
 // writes, its errors, and a reduced run on the real GRIEF pairs.
 #include "otsv/eval/pathfollow_grief.h"
+#include "otsv/eval/shard.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include "otsv/image/image_io.h"
@@ -198,6 +198,22 @@ TEST_F(GriefEvalTest, RealPairsGuidedKltBeatsHistogramVote) {
   EXPECT_GE(ours, 0.8);
   EXPECT_GT(ours, hist);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "summary.json"));
+
+  // The same pairs in three shards (blocks of 4), merged: one run's tables and metrics.
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {0, 1, 2}) {
+    o.shard = {k, 3};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    EXPECT_EQ(RunGriefTurnEval(o, shards.back()).summary.metrics["pairs"], 4);
+  }
+  EXPECT_NE(MergeShards({shards[2], shards[0], shards[1]}, dir_ / "merged").find("grief"), std::string::npos);
+  for (const char* f : {"grief_pairs.csv", "grief_sets.csv"}) {  // the last column: time, measured
+    EXPECT_EQ(WithoutTiming(testing::ReadAll(dir_ / "merged" / f)), WithoutTiming(testing::ReadAll(dir_ / "out" / f)))
+        << f;
+  }
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").metrics, r.summary.metrics);
+  EXPECT_THROW(MergeShards({shards[0], shards[2]}, dir_ / "bad"), InputError);
 }
 
 }  // namespace

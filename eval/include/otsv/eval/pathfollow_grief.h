@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::eval {
 
@@ -82,6 +83,8 @@ struct GriefTurnOptions {
                                       GriefMethod::kSiftFunnel, GriefMethod::kHistogram};
   // Worker threads over pairs; the results do not depend on it.
   int jobs = 1;
+  // Only the K-th of N contiguous blocks of the pairs (then eval merge).
+  Shard shard;
   // Only the first this many pairs of every set (0: all); for quick runs and tests.
   int max_pairs_per_set = 0;
   // Progress lines ("[i/N] ...") go here; null for none.
@@ -194,6 +197,11 @@ struct GriefTurnResult {
 // InputError for a path with no GRIEF set, a bad set (place_pairs.h) or an unreadable image,
 // std::invalid_argument when !options.Check().
 GriefTurnResult RunGriefTurnEval(const GriefTurnOptions& options,
+                                 const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of --grief shards (ordered by shard index): one run's files and metrics.
+// The pairs are read again from the data folder that the shards' config names.
+GriefTurnResult MergeGriefShards(const std::vector<std::filesystem::path>& shard_dirs,
                                  const std::filesystem::path& out_dir);
 
 }  // namespace otsv::eval

@@ -4,7 +4,7 @@
     scripts/plots.py --out REPORT_DIR --input KIND DIR [--input KIND DIR ...]
 
 KIND is the eval kind `otsv report` detected for the result folder DIR (klt_bench,
-pathfollow_sim, pathfollow_grief, doors, person, other). Writes REPORT_DIR/figures/*.png
+pathfollow_sim, pathfollow_grief, pathfollow_corridor, doors, person, other). Writes REPORT_DIR/figures/*.png
 and REPORT_DIR/figures.json = {"figures": [{"kind", "file", "title", "caption",
 "command", "sources"}], "warnings": [...]}, which `otsv report` embeds in the page.
 
@@ -371,11 +371,31 @@ def plot_klt(figs, folder, summary):
               "the same window and pyramid.", [(folder, summary)])
 
 
-# ---- door detection (issue 5) ----------------------------------------------------------
-# Extension point: the door eval's files are read by their column names as issue 5 lists
-# them (roc_<method>.csv: detection rate against false positives per image; convergence.csv:
-# score against iteration). Columns are matched loosely until that eval lands; a file whose
-# columns are not recognised is named in a warning and left to the tables.
+# ---- door detection (Ch. 5, issue 5) ---------------------------------------------------
+# The door eval's files: roc_<method>.csv (threshold, detection_rate_iou50, fp_per_image_iou50,
+# and the same at IoU 0.3), table_5_1.csv, ablation.csv (name, cues, eer) and
+# ablation_roc.csv (curve, false_positive_rate, true_positive_rate; curve = ablation.csv's
+# name), candidates_roc.csv (every candidate scored by all cues), convergence.csv,
+# examples.csv (file, method, image, tp, fp, missed) with examples/*.png, and the corridor
+# drive's trials.csv.
+
+# Sec. 5.9's text: "detects 90% of the doors with a false positive rate of 0.07 non-doors per
+# image (on average) by MCMC and 86% of the doors with a false positive rate of 0.09 ... by
+# DDMCMC" (477 test images).
+DISSERTATION_DOOR_POINTS = {"mcmc": (0.07, 0.90), "ddmcmc": (0.09, 0.86)}
+# Table 5.1 (true and false positives of 462 labelled doors on 477 test images).
+DISSERTATION_TABLE_5_1 = {"mcmc": (430, 30), "ddmcmc": (407, 33), "adaboost": (392, 31)}
+DISSERTATION_DOORS, DISSERTATION_DOOR_IMAGES = 462, 477
+# Fig. 5.23's text: "the EERs of K5, K6, K7 are almost same (0.05)" (its K's are its own cue
+# sets, ordered by its Adaboost weights, Fig. 5.21; the text gives no other EER).
+DISSERTATION_EER = {"K5": 0.05, "K6": 0.05, "K7": 0.05}
+DOOR_METHOD_STYLE = {"adaboost": ("tab:green", "-"), "mcmc": ("tab:orange", "-"), "ddmcmc": ("tab:blue", "-"),
+                     "ddmcmc_90": ("tab:purple", "--"), "ddmcmc_uncalibrated": ("tab:red", "-")}
+
+
+def base_name(folder):
+    return os.path.basename(os.path.normpath(folder))
+
 
 def pick(columns, *needles):
     for needle in needles:
@@ -383,6 +403,270 @@ def pick(columns, *needles):
             if needle in c.lower():
                 return c
     return None
+
+
+def read_door_roc(figs, folder, method):
+    """[(fp per image, detection rate)] at IoU 0.5 from roc_<method>.csv; None when absent."""
+    path = os.path.join(folder, f"roc_{method}.csv")
+    if not os.path.exists(path):
+        return None
+    rows = read_csv(path)
+    if not rows:
+        figs.warn(f"{path}: no rows; not drawn")
+        return None
+    cols = rows[0].keys()
+    x = "fp_per_image_iou50" if "fp_per_image_iou50" in cols else pick(cols, "fp_per_image", "fppi")
+    y = "detection_rate_iou50" if "detection_rate_iou50" in cols else pick(cols, "detection_rate", "recall")
+    if x is None or y is None:
+        figs.warn(f"{path}: no fp_per_image_iou50 or detection_rate_iou50 column; not drawn")
+        return None
+    return sorted((num(r[x]), num(r[y])) for r in rows)
+
+
+def door_operating_points(folder):
+    """{method: (fp per image, detection rate)} at the operating threshold, from table_5_1.csv."""
+    path = os.path.join(folder, "table_5_1.csv")
+    out = {}
+    if os.path.exists(path):
+        for r in read_csv(path):
+            gt, images = num(r.get("gt_doors")), num(r.get("images"))
+            if gt > 0 and images > 0:
+                out[r.get("method", "")] = (num(r.get("false_positive")) / images, num(r.get("true_positive")) / gt)
+    return out
+
+
+def draw_door_rocs(ax, curves, ours):
+    for method, pts in curves:
+        color, style = DOOR_METHOD_STYLE.get(method, (None, "-"))
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color=color, lw=1.5, label=method)
+        if method in ours:
+            ax.plot(*ours[method], "o", color=color, ms=5, mec="black", mew=0.6)
+
+
+def plot_door_methods_roc(figs, folder, summary):
+    """Fig. 5.18: detection ROC of Adaboost, MCMC and DDMCMC with the dissertation's points."""
+    curves = [(m, pts) for m in ("adaboost", "mcmc", "ddmcmc", "ddmcmc_90")
+              if (pts := read_door_roc(figs, folder, m))]
+    if not curves:
+        return
+    ours = door_operating_points(folder)
+    plt = figs.plt
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for k, ax in enumerate(axes):
+        draw_door_rocs(ax, curves, ours)
+        for method, (x, y) in DISSERTATION_DOOR_POINTS.items():
+            color = DOOR_METHOD_STYLE[method][0]
+            ax.plot(x, y, "*", color=color, ms=12, mec="black", mew=0.6,
+                    label=f"dissertation {method} ({y:.2f} at {x:.2f}, Sec. 5.9)" if k == 0 else None)
+        tp, fp = DISSERTATION_TABLE_5_1["adaboost"]
+        ax.plot(fp / DISSERTATION_DOOR_IMAGES, tp / DISSERTATION_DOORS, "*", color=DOOR_METHOD_STYLE["adaboost"][0],
+                ms=12, mec="black", mew=0.6,
+                label=f"dissertation adaboost ({tp / DISSERTATION_DOORS:.2f} at "
+                      f"{fp / DISSERTATION_DOOR_IMAGES:.2f}, Table 5.1)" if k == 0 else None)
+        ax.set_xlabel("false positives per image")
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("detection rate (IoU >= 0.5)")
+    axes[0].set_title("whole range", fontsize=9)
+    axes[1].set_xlim(0, 0.3)
+    axes[1].set_title("up to 0.3 false positives per image", fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=4, fontsize=7, bbox_to_anchor=(0.5, 0.0), frameon=False)
+    figs.save(fig, f"doors_roc_methods_{folder_name(folder)}", "doors",
+              f"Fig. 5.18: door detection ROC, Adaboost, MCMC and DDMCMC ({base_name(folder)})",
+              "Detection rate (a labelled door matched at IoU >= 0.5) against false positives per image as the "
+              "score threshold moves; dots: our operating threshold (table_5_1.csv); stars: the dissertation's "
+              "operating points (Sec. 5.9's text for MCMC and DDMCMC, Table 5.1 for Adaboost) on its 477 "
+              "real test images.", [(folder, summary)])
+
+
+def plot_door_calibration_roc(figs, folder, summary):
+    """Fig. 5.19: DDMCMC with and without the camera calibration."""
+    cal, uncal = read_door_roc(figs, folder, "ddmcmc"), read_door_roc(figs, folder, "ddmcmc_uncalibrated")
+    if not cal or not uncal:
+        return
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    draw_door_rocs(ax, [("ddmcmc", cal), ("ddmcmc_uncalibrated", uncal)], door_operating_points(folder))
+    ax.set_xlabel("false positives per image")
+    ax.set_ylabel("detection rate (IoU >= 0.5)")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    figs.save(fig, f"doors_roc_calibration_{folder_name(folder)}", "doors",
+              f"Fig. 5.19: DDMCMC calibrated against uncalibrated ({base_name(folder)})",
+              "roc_ddmcmc.csv (with the floor calibration of Sec. 5.2: the width and ratio cues f1, f2 in metres) "
+              "against roc_ddmcmc_uncalibrated.csv (their uncalibrated variants, with the weights trained for "
+              "them); dots: the operating threshold. The dissertation: the calibrated system reaches a higher "
+              "detection rate at a lower false positive rate.", [(folder, summary)])
+
+
+def is_combination(name):
+    return len(name) > 1 and name[0] == "K" and name[1:].isdigit()
+
+
+def read_ablation_rocs(figs, folder):
+    """{curve: [(false positive rate, true positive rate)]} from ablation_roc.csv, in file order."""
+    path = os.path.join(folder, "ablation_roc.csv")
+    if not os.path.exists(path):
+        return {}
+    rows = read_csv(path)
+    for col in ("curve", "false_positive_rate", "true_positive_rate"):
+        if rows and col not in rows[0]:
+            figs.warn(f"{path}: no column '{col}'; the cue ROC curves not drawn")
+            return {}
+    curves = {}
+    for r in rows:
+        curves.setdefault(r["curve"], []).append((num(r["false_positive_rate"]), num(r["true_positive_rate"])))
+    return {k: sorted(v) for k, v in curves.items()}
+
+
+def ablation_eers(folder):
+    path = os.path.join(folder, "ablation.csv")
+    return {r["name"]: (r.get("cues", ""), num(r.get("eer"))) for r in read_csv(path)} if os.path.exists(path) else {}
+
+
+def plot_cue_rocs(figs, folder, summary):
+    """Fig. 5.20 (each cue alone against all cues) and Fig. 5.22 (the combinations K1..Kn)."""
+    curves = read_ablation_rocs(figs, folder)
+    if not curves:
+        return
+    eers = ablation_eers(folder)
+    plt = figs.plt
+    allc = None
+    path = os.path.join(folder, "candidates_roc.csv")
+    if os.path.exists(path):
+        rows = read_csv(path)
+        if rows and "false_positive_rate" in rows[0]:
+            allc = sorted((num(r["false_positive_rate"]), num(r["true_positive_rate"])) for r in rows)
+    for combos, name, title, caption in (
+            (False, "single_cues", "Fig. 5.20: ROC of each cue alone",
+             "Candidate-level ROC (true positive rate against false positive rate over the scored door "
+             "candidates) of a detector with a single cue, beside all cues combined (black, candidates_roc.csv); "
+             "the legend gives each curve's EER (ablation.csv)."),
+            (True, "combinations", "Fig. 5.22: ROC of the cue combinations K1..Kn",
+             "Candidate-level ROC of the combinations (K1: the first cue by Adaboost weight, each next K adds "
+             "the next cue; ablation.csv lists them); the legend gives each EER. The dissertation's K's are "
+             "its own cue sets (its Fig. 5.21).")):
+        chosen = [(k, v) for k, v in curves.items() if is_combination(k) == combos]
+        if not chosen:
+            continue
+        fig, ax = plt.subplots(figsize=(6.0, 4.4))
+        cmap = plt.get_cmap("tab20" if len(chosen) > 10 else "tab10")
+        for i, (k, pts) in enumerate(chosen):
+            eer = eers.get(k, ("", math.nan))[1]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.2, color=cmap(i % cmap.N),
+                    label=f"{k} [{eer:.3f}]" if not math.isnan(eer) else k)
+        if allc and not combos:
+            ax.plot([p[0] for p in allc], [p[1] for p in allc], color="black", lw=2.0, label="all cues")
+        ax.plot([0, 1], [1, 0], color="gray", lw=0.6, ls=":")  # the EER line: fpr = 1 - tpr
+        ax.set_xlabel("false positive rate")
+        ax.set_ylabel("true positive rate")
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6.5, loc="lower right", ncol=2 if len(chosen) > 8 else 1)
+        figs.save(fig, f"doors_roc_{name}_{folder_name(folder)}", "doors",
+                  f"{title} ({base_name(folder)})", caption, [(folder, summary)])
+
+
+def plot_door_eers(figs, folder, summary):
+    """Fig. 5.23: EER of each cue alone and of each combination, the dissertation's beside."""
+    eers = ablation_eers(folder)
+    if not eers:
+        return
+    names = [n for n in eers if not is_combination(n)] + [n for n in eers if is_combination(n)]
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(max(7.0, 0.42 * len(names) + 2), 3.8))
+    ours = [eers[n][1] for n in names]
+    colors = ["tab:orange" if not is_combination(n) else "tab:blue" for n in names]
+    ax.bar(range(len(names)), [0 if math.isnan(v) else v for v in ours], 0.6, color=colors)
+    for i, v in enumerate(ours):
+        if not math.isnan(v):
+            ax.annotate(f"{v:.2f}", (i, v), ha="center", va="bottom", fontsize=6)
+    ref = [(i, DISSERTATION_EER[n]) for i, n in enumerate(names) if n in DISSERTATION_EER]
+    if ref:
+        ax.plot([i for i, _ in ref], [v for _, v in ref], "D", color="black", ms=5,
+                label="dissertation (its K5-K7: about 0.05)")
+        ax.legend(fontsize=7, loc="upper left")
+    ax.set_xticks(range(len(names)))
+    ax.set_xticklabels(names, fontsize=7, rotation=45, ha="right")
+    ax.set_ylabel("equal error rate")
+    ax.grid(axis="y", alpha=0.3)
+    ax.set_title("orange: one cue alone; blue: combinations K1..Kn", fontsize=9)
+    figs.save(fig, f"doors_eer_{folder_name(folder)}", "doors",
+              f"Fig. 5.23: EER of each cue and combination ({base_name(folder)})",
+              "Equal error rate of the candidate classifier (ablation.csv) with each cue alone and with the "
+              "combinations K1..Kn; black diamonds: the dissertation's EER of its K5-K7 (about 0.05; its "
+              "combinations are other cue sets).", [(folder, summary)])
+
+
+def plot_door_convergence(figs, folder, summary):
+    """Fig. 5.14: score against iteration of MCMC and DDMCMC, weighted and unweighted."""
+    conv = os.path.join(folder, "convergence.csv")
+    if not os.path.exists(conv):
+        return
+    rows = read_csv(conv)
+    it = pick(rows[0].keys(), "iteration") if rows else None
+    if it is None:
+        figs.warn(f"{conv}: no iteration column; convergence not drawn")
+        return
+    series = [c for c in rows[0].keys() if c != it and not math.isnan(num(rows[0][c]))]
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    for c in series:
+        color = DOOR_METHOD_STYLE.get(c.split("_")[0], (None,))[0]
+        ax.plot([num(r[it]) for r in rows], [num(r[c]) for r in rows], lw=1.2, color=color,
+                ls="-" if c.endswith("_weighted") else "--", label=c)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("score (higher is better)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    n = summary.get("metrics", {}).get("convergence_images")
+    figs.save(fig, f"doors_convergence_{folder_name(folder)}", "doors",
+              f"Fig. 5.14: convergence of MCMC and DDMCMC ({base_name(folder)})",
+              f"Best score so far against iteration, averaged over {n if n is not None else 'the'} images "
+              "(the dissertation: 10 images; its score is an energy that falls, ours a score that rises); solid: "
+              "cues weighted by Adaboost, dashed: all weights 1.", [(folder, summary)])
+
+
+def plot_door_examples(figs, folder, summary):
+    """The page of example detections: examples.csv's images, at most 12."""
+    path = os.path.join(folder, "examples.csv")
+    if not os.path.exists(path):
+        return
+    rows = read_csv(path)
+    for col in ("file", "method", "image", "tp", "fp", "missed"):
+        if rows and col not in rows[0]:
+            figs.warn(f"{path}: no column '{col}'; no example detections")
+            return
+    import matplotlib.image as mpimg
+    from matplotlib.patches import Patch
+    shown = []
+    for r in rows[:12]:
+        try:
+            shown.append((r, mpimg.imread(os.path.join(folder, r["file"]))))
+        except (OSError, ValueError, SyntaxError) as e:
+            figs.warn(f"{os.path.join(folder, r['file'])}: {e}; example not shown")
+    if not shown:
+        return
+    cols = min(4, len(shown))
+    rows_n = (len(shown) + cols - 1) // cols
+    plt = figs.plt
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.3 * cols, 2.9 * rows_n), squeeze=False)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    for ax, (r, img) in zip(axes.flat, shown):
+        ax.imshow(img, cmap="gray" if img.ndim == 2 else None)
+        ax.set_title(f"{r['method']}: {os.path.basename(r['image'])}\nTP {r['tp']}, FP {r['fp']}, "
+                     f"missed {r['missed']}", fontsize=7)
+    fig.legend(handles=[Patch(color="tab:green", label="true positive"), Patch(color="tab:red", label="false positive"),
+                        Patch(color="tab:blue", label="missed labelled door")],
+               loc="lower center", ncol=3, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
+    figs.save(fig, f"doors_examples_{folder_name(folder)}", "doors",
+              f"Example detections ({base_name(folder)})",
+              f"{len(shown)} of {len(rows)} examples (examples.csv) drawn by the eval: green boxes are true "
+              "positives, red false positives, blue the labelled doors that were missed.", [(folder, summary)])
 
 
 def plot_door_corridor(figs, folder, summary):
@@ -412,62 +696,75 @@ def plot_door_corridor(figs, folder, summary):
               [(folder, summary)])
 
 
+
 def plot_doors(figs, folder, summary):
     plot_door_corridor(figs, folder, summary)
-    rocs = sorted(f for f in os.listdir(folder) if f.startswith("roc_") and f.endswith(".csv"))
-    if rocs:
-        plt = figs.plt
-        fig, ax = plt.subplots(figsize=(6.0, 4.0))
-        drawn = 0
-        for name in rocs:
-            rows = read_csv(os.path.join(folder, name))
-            if not rows:
-                continue
-            x = pick(rows[0].keys(), "fp_per_image", "false_positives_per_image", "fppi", "fpr", "fp")
-            y = pick(rows[0].keys(), "detection_rate", "tpr", "recall")
-            if x is None or y is None:
-                figs.warn(f"{folder}/{name}: no false-positive or detection-rate column; not drawn")
-                continue
-            pts = sorted((num(r[x]), num(r[y])) for r in rows)
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.5, label=name[4:-4])
-            drawn += 1
-        if drawn:
-            ax.set_xlabel("false positives per image")
-            ax.set_ylabel("detection rate")
-            ax.set_ylim(0, 1.02)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
-            figs.save(fig, f"doors_roc_{safe_name(os.path.basename(os.path.normpath(folder)))}", "doors",
-                      "Door detection ROC curves (Fig. 5.18-5.23)",
-                      "Detection rate against false positives per image as the score threshold moves.",
-                      [(folder, summary)])
-        else:
-            figs.plt.close(fig)
-    conv = os.path.join(folder, "convergence.csv")
-    if os.path.exists(conv):
-        rows = read_csv(conv)
-        it = pick(rows[0].keys(), "iteration") if rows else None
-        if it is None:
-            figs.warn(f"{conv}: no iteration column; convergence not drawn")
-            return
-        series = [c for c in rows[0].keys() if c != it and not math.isnan(num(rows[0][c]))]
-        label_col = pick(rows[0].keys(), "method", "curve")
-        plt = figs.plt
-        fig, ax = plt.subplots(figsize=(6.0, 3.6))
-        groups = {}
-        for r in rows:
-            groups.setdefault(r[label_col] if label_col else "", []).append(r)
-        for g, grows in groups.items():
-            for c in series:
-                ax.plot([num(r[it]) for r in grows], [num(r[c]) for r in grows], lw=1.2,
-                        label=f"{g} {c}".strip())
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("score")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-        figs.save(fig, f"doors_convergence_{safe_name(os.path.basename(os.path.normpath(folder)))}", "doors",
-                  "Door detection convergence (Fig. 5.14)", "Score against iteration, averaged over images.",
-                  [(folder, summary)])
+    plot_door_methods_roc(figs, folder, summary)
+    plot_door_calibration_roc(figs, folder, summary)
+    plot_cue_rocs(figs, folder, summary)
+    plot_door_eers(figs, folder, summary)
+    plot_door_convergence(figs, folder, summary)
+    plot_door_examples(figs, folder, summary)
+
+
+# ---- segment transitions on the recorded corridor (eval pathfollow --corridor) --------
+
+def plot_pathfollow_corridor(figs, folder, summary):
+    """Per segment: where each variant and gate entered it, against the true frames."""
+    rows = read_csv(os.path.join(folder, "transitions.csv"))
+    if not rows:
+        figs.warn(f"{folder}/transitions.csv: no rows; transitions not drawn")
+        return
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["variant"], r["min_progress"]), []).append(r)
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(8.0, 3.8))
+    segments = sorted({int(num(r["segment"])) for r in rows})
+    for r in rows:  # the true frames of each milestone, once per segment
+        if (r["variant"], r["min_progress"]) != next(iter(groups)):
+            continue
+        truth = [num(t) - num(r["milestone_ref_frame"]) for t in r["truth_query_frames"].split()]
+        if truth:
+            s = int(num(r["segment"]))
+            ax.fill_between([s - 0.42, s + 0.42], min(truth) - 0.5, max(truth) + 0.5, color="0.85", lw=0,
+                            label="true frames" if s == segments[0] else None)
+    n = len(groups)
+    lo, missed = 0.0, {}
+    markers = "osD^v<>"
+    for gi, ((variant, gate), grows) in enumerate(sorted(groups.items())):
+        color = VARIANT_COLORS.get(variant)
+        dx = (gi - (n - 1) / 2) * 0.7 / max(1, n)
+        xs, ys = [], []
+        for r in grows:
+            s, q = int(num(r["segment"])), num(r["transition_query_frame"])
+            if q < 0 or math.isnan(q):
+                missed.setdefault((variant, gate), []).append(s + dx)
+            else:
+                xs.append(s + dx)
+                ys.append(q - num(r["milestone_ref_frame"]))
+        lo = min([lo] + ys)
+        ax.plot(xs, ys, markers[gi % len(markers)], color=color, ms=5, mfc="none" if num(gate) < 0.5 else color,
+                label=f"{variant}, gate {gate} ({len(xs)}/{len(grows)} found)")
+    bottom = lo - 3  # the transitions never made, in a row below the others
+    for (variant, gate), xs in missed.items():
+        ax.plot(xs, [bottom] * len(xs), "x", color=VARIANT_COLORS.get(variant), ms=6)
+    if missed:
+        ax.text(segments[0] - 0.45, bottom + 0.6, "x: transition never made", fontsize=7, color="0.3")
+    ax.axhline(0, color="black", lw=0.6)
+    ax.set_xticks(segments)
+    ax.set_xlabel("segment entered")
+    ax.set_ylabel("query frame - milestone frame")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    c = summary.get("config", {})
+    figs.save(fig, f"pathfollow_corridor_{folder_name(folder)}", "pathfollow_corridor",
+              "Segment transitions on the corridor driven twice",
+              f"For each segment, the query frame at which the replay entered it, relative to the taught "
+              f"milestone frame (transitions.csv), per variant and min-progress gate; grey: the frames that are "
+              f"the same place by the ground truth (+-2). {c.get('segments', '?')} segments of "
+              f"{c.get('segment_s', '?')} s at an assumed {c.get('assumed_rate_hz', '?')} Hz.",
+              [(folder, summary)])
 
 
 # ---- person following (Ch. 4, issue 6) ------------------------------------------------
@@ -681,7 +978,8 @@ def main(argv):
                 plot_paths(figs, folder, summary)
                 plot_error_vs_distance(figs, folder, summary)
             plot_sensitivity(figs, sim)
-        single = {"pathfollow_grief": plot_grief, "klt_bench": plot_klt, "doors": plot_doors, "person": plot_person}
+        single = {"pathfollow_grief": plot_grief, "klt_bench": plot_klt, "doors": plot_doors, "person": plot_person,
+                  "pathfollow_corridor": plot_pathfollow_corridor}
         for kind, fn in single.items():
             for folder, summary in by_kind.get(kind, []):
                 fn(figs, folder, summary)

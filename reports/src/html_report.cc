@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <optional>
 #include <system_error>
@@ -325,19 +326,128 @@ void AppendCorridorTable(const std::vector<const ReportInput*>& inputs, std::str
              rows, {}, html);
 }
 
+// Table 5.1 of the dissertation: true and false positives of 462 labelled doors on its 477
+// test images (Sec. 5.9).
+struct DoorReference {
+  const char* method;
+  int tp, fp;
+};
+constexpr DoorReference kTable51[] = {{"mcmc", 430, 30}, {"ddmcmc", 407, 33}, {"adaboost", 392, 31}};
+constexpr int kTable51Doors = 462, kTable51Images = 477;
+
+std::string Rate(double v) { return std::isfinite(v) ? eval::FormatNumber(v, 3) : std::string("-"); }
+
+// Table 5.1 ours beside the dissertation's: counts, and the rates that compare across
+// data sets of different sizes (the better rate of a pair in bold).
+void AppendTable51(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "table_5_1.csv");
+    if (t == nullptr) continue;
+    for (const auto& row : t->rows) {
+      const std::string method = Column(*t, row, "method");
+      const std::string tp = Column(*t, row, "true_positive"), fp = Column(*t, row, "false_positive");
+      const double gt = ToDouble(Column(*t, row, "gt_doors")), images = ToDouble(Column(*t, row, "images"));
+      const double rate = ToDouble(tp) / gt, fppi = ToDouble(fp) / images;
+      const DoorReference* ref = nullptr;
+      for (const DoorReference& r : kTable51) {
+        if (method == r.method) ref = &r;
+      }
+      const double ref_rate = ref ? double(ref->tp) / kTable51Doors : std::nan("");
+      const double ref_fppi = ref ? double(ref->fp) / kTable51Images : std::nan("");
+      rows.push_back({in->name, method, Column(*t, row, "images"), Column(*t, row, "gt_doors"), tp,
+                      ref ? std::to_string(ref->tp) : "-", fp, ref ? std::to_string(ref->fp) : "-", Rate(rate),
+                      Rate(ref_rate), Rate(fppi), Rate(ref_fppi)});
+      std::vector<bool> bold(rows.back().size(), false);
+      bold[8] = rate >= ref_rate;
+      bold[9] = ref_rate > rate;
+      bold[10] = fppi <= ref_fppi;
+      bold[11] = ref_fppi < fppi;
+      better.push_back(std::move(bold));
+    }
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Table 5.1: detections at the operating threshold, ours beside the dissertation's (its 462 "
+           "labelled doors on 477 test images; IoU &ge; 0.5)</h3>\n";
+  AppendRows({"folder", "method", "images", "doors", "TP", "dissertation", "FP", "dissertation", "detection rate",
+              "dissertation", "FP per image", "dissertation"},
+             rows, better, html);
+  *html += "<p class=\"note\">The dissertation's text gives other operating points for the same methods: MCMC "
+           "90% at 0.07 false positives per image, DDMCMC 86% at 0.09 (Sec. 5.9); ddmcmc_90 (the score 90% "
+           "maximized) and the uncalibrated run have no row in its Table 5.1. TP, FP: true and false positives at "
+           "the operating threshold (table_5_1.csv).</p>\n";
+}
+
+// The equal error rates of the cue ablation (Fig. 5.20, 5.23): each cue alone and each
+// combination K1..Kn, beside the dissertation's where its text gives one (K5-K7: about 0.05).
+void AppendEerTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  static const std::map<std::string, std::string> kReference = {{"K5", "0.05"}, {"K6", "0.05"}, {"K7", "0.05"}};
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const ReportCsv* t = FindCsv(*in, "ablation.csv");
+    if (t == nullptr) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& row : t->rows) best = std::min(best, ToDouble(Column(*t, row, "eer")));
+    for (const auto& row : t->rows) {
+      const std::string name = Column(*t, row, "name"), eer = Column(*t, row, "eer");
+      const auto ref = kReference.find(name);
+      std::string cues = Column(*t, row, "cues");  // "a+b+c" as "a + b + c", so that a long list wraps
+      for (std::size_t at = cues.find('+'); at != std::string::npos; at = cues.find('+', at + 3)) {
+        cues.replace(at, 1, " + ");
+      }
+      rows.push_back({in->name, name, cues, eer, ref == kReference.end() ? "-" : ref->second});
+      better.push_back({false, false, false, ToDouble(eer) <= best, false});
+    }
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Equal error rates of each cue alone and of the combinations (Fig. 5.20, 5.22-5.23; the lowest "
+           "of a folder in bold)</h3>\n";
+  AppendRows({"folder", "name", "cues", "EER", "dissertation"}, rows, better, html);
+  *html += "<p class=\"note\">The dissertation gives only \"the EERs of K5, K6, K7 are almost same (0.05)\"; its "
+           "combinations are its own cue sets, ordered by its Adaboost weights (Fig. 5.21; its K5: width, color, "
+           "concavity, bottom gap and edge intensity), not the same sets as ours.</p>\n";
+}
+
+// eval pathfollow --corridor: the metrics "<variant>_gate<g>" per variant and min-progress gate.
+void AppendCorridorTransitionTable(const std::vector<const ReportInput*>& inputs, std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<bool>> better;
+  for (const ReportInput* in : inputs) {
+    const nlohmann::json& m = in->summary.metrics;
+    if (!m.is_object()) continue;
+    for (const auto& [key, v] : m.items()) {
+      const std::size_t at = key.rfind("_gate");
+      if (at == std::string::npos || !v.is_object()) continue;
+      auto number = [&](const char* k) {
+        return v.contains(k) && v[k].is_number() ? eval::FormatNumber(v[k].get<double>(), 4) : std::string("-");
+      };
+      rows.push_back({in->name, key.substr(0, at), key.substr(at + 5),
+                      number("transitions_found") + "/" + number("transitions_expected"),
+                      number("within_truth"), number("share_within_truth"), number("mean_abs_offset_frames"),
+                      number("median_abs_offset_frames"), number("max_abs_offset_frames")});
+      better.push_back({});
+    }
+  }
+  if (rows.empty()) return;
+  *html += "<h3>Segment transitions against the frame-aligned ground truth (query frame q is the place of "
+           "reference frame q, &plusmn;2 frames)</h3>\n";
+  AppendRows({"folder", "variant", "min progress", "transitions found", "within truth", "share within truth",
+              "mean |offset| (frames)", "median |offset|", "max |offset|"},
+             rows, better, html);
+}
+
 // The kind's headline table; kinds without one show their CSVs in the folder sections only.
 void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& inputs, std::string* html) {
   switch (kind) {
     case EvalKind::kPathfollowSim: AppendTable31(inputs, html); break;
     case EvalKind::kPathfollowGrief: AppendGriefTable(inputs, html); break;
     case EvalKind::kKltBench: AppendKltTable(inputs, html); break;
+    case EvalKind::kPathfollowCorridor: AppendCorridorTransitionTable(inputs, html); break;
     case EvalKind::kDoors:
-      for (const ReportInput* in : inputs) {
-        if (const ReportCsv* t = FindCsv(*in, "table_5_1.csv")) {
-          *html += fmt::format("<h3>Table 5.1 ({})</h3>\n", EscapeHtml(in->name));
-          AppendRows(t->header, t->rows, {}, html);
-        }
-      }
+      AppendTable51(inputs, html);
+      AppendEerTable(inputs, html);
       AppendCorridorTable(inputs, html);
       break;
     case EvalKind::kPerson:
@@ -346,6 +456,162 @@ void AppendHeadlineTable(EvalKind kind, const std::vector<const ReportInput*>& i
       break;
     case EvalKind::kOther: break;
   }
+}
+
+// ---- Speed: every stage's rate per second, beside the dissertation's figure for the same stage.
+
+struct SpeedRow {
+  std::string stage, key, unit;
+  double per_second = 0;
+  double wall_per_second = 0;               // fps_wall_X beside fps_X (CPU time); 0: none
+  std::string reference, reference_source;  // the dissertation's, empty when it gives none
+};
+
+bool StartsWith(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
+
+// "ddmcmc_90_320x240" -> {"ddmcmc_90", "320x240"}; no size suffix: {text, ""}.
+std::pair<std::string, std::string> SplitSize(const std::string& text) {
+  const std::size_t at = text.rfind('_');
+  if (at == std::string::npos) return {text, ""};
+  const std::string size = text.substr(at + 1);
+  const std::size_t x = size.find('x');
+  const bool digits = x != std::string::npos && x > 0 && x + 1 < size.size() &&
+                      std::all_of(size.begin(), size.end(), [](char c) { return c == 'x' || (c >= '0' && c <= '9'); });
+  return digits ? std::make_pair(text.substr(0, at), size) : std::make_pair(text, std::string());
+}
+
+// The dissertation's speed of the stage a timing key measures (Sec. 3.4, 4.5, 5.9).
+void SetReference(EvalKind kind, const std::string& what, SpeedRow* row) {
+  auto set = [&](const char* value, const char* source) {
+    row->reference = value;
+    row->reference_source = source;
+  };
+  if (kind == EvalKind::kDoors && what == "ddmcmc_90") {
+    set("4.2", "Sec. 5.9: DDMCMC with the score 90% maximized");
+  } else if (kind == EvalKind::kDoors && what == "ddmcmc") {
+    set("0.16", "Sec. 5.9: DDMCMC with the score completely maximized");
+  } else if (kind == EvalKind::kDoors && what == "detect_track") {
+    set("5", "Sec. 5.9: the door detector, 5 frame/s");
+  } else if (kind == EvalKind::kPerson && StartsWith(what, "bsfs") && what != "bsfs_mono") {
+    set("16", "Sec. 4.5: the whole person follower (stereo BSFS, face detection, control) on average");
+  } else if (what == "klt_ours" || what == "replay_step") {
+    set("30", "Sec. 3.4: 320x240 images acquired at 30 Hz and tracked by KLT (at most 60 features)");
+  }
+}
+
+std::vector<SpeedRow> SpeedRows(const ReportInput& in, EvalKind kind) {
+  std::vector<SpeedRow> rows;
+  const nlohmann::json& t = in.summary.timing;
+  if (!t.is_object()) return rows;
+  auto add = [&](std::string stage, const std::string& key, std::string unit, double per_second,
+                 const std::string& what) {
+    if (!std::isfinite(per_second) || per_second <= 0) return;
+    SpeedRow r{std::move(stage), key, std::move(unit), per_second, 0, {}, {}};
+    const std::string wall_key = StartsWith(key, "fps_") ? "fps_wall_" + key.substr(4) : std::string();
+    if (!wall_key.empty() && t.contains(wall_key) && t[wall_key].is_number()) {
+      r.wall_per_second = t[wall_key].get<double>();
+    }
+    SetReference(kind, what, &r);
+    rows.push_back(std::move(r));
+  };
+  for (const auto& [key, v] : t.items()) {
+    if (!v.is_number()) continue;
+    const double x = v.get<double>();
+    if (StartsWith(key, "fps_")) {
+      const bool wall = StartsWith(key, "fps_wall_");
+      if (wall && t.contains("fps_" + key.substr(9))) continue;  // beside its CPU-time rate
+      const auto [what, size] = SplitSize(key.substr(wall ? 9 : 4));
+      std::string stage;
+      if (what == "render") {
+        stage = "simulator rendering (not a stage of the method)";
+      } else if (kind == EvalKind::kDoors && what == "detect_track") {
+        stage = "door detection and tracking on the corridor drive, per camera frame";
+      } else if (kind == EvalKind::kDoors) {
+        stage = "door detection, " + what;
+      } else if (kind == EvalKind::kPerson) {
+        stage = "person tracking, " + what + (StartsWith(what, "bsfs") ? "" : " (baseline)");
+      } else {
+        stage = what;
+      }
+      if (!size.empty()) stage += ", " + size;
+      add(stage, key, "frames/s", x, what);
+    } else if (StartsWith(key, "us_per_frame_")) {
+      const std::string tracker = key.substr(13);
+      const std::string size = t.value("timing_size", std::string()), features =
+          t.contains("timing_features") ? t["timing_features"].dump() : std::string("?");
+      add("KLT tracking, " + tracker + (tracker == "opencv" ? " (baseline)" : "") + ", " + features +
+              " features" + (size.empty() ? "" : ", " + size) + " (median frame)",
+          key, "frames/s", 1e6 / x, "klt_" + tracker);
+    } else if (key == "us_per_replay_step") {
+      add("path following, one replay step", key, "steps/s", 1e6 / x, "replay_step");
+    } else if (StartsWith(key, "ms_per_pair_")) {
+      const std::string method = key.substr(12);
+      add("GRIEF turn direction, " + method + (method == "histogram" ? " (baseline)" : ""), key, "pairs/s",
+          1e3 / x, method);
+    } else if (StartsWith(key, "ms_per_iteration_")) {
+      add("door search, one iteration, " + key.substr(17), key, "iterations/s", 1e3 / x, key.substr(17));
+    }
+  }
+  // eval person --otb: the baselines' speeds as their authors reported them (not measured here).
+  if (const ReportCsv* c = FindCsv(in, "trackers.csv")) {
+    std::vector<std::string> seen;
+    for (const auto& row : c->rows) {
+      const std::string tracker = Column(*c, row, "tracker"), source = Column(*c, row, "fps_source");
+      if (source.empty() || source == "measured" || std::count(seen.begin(), seen.end(), tracker)) continue;
+      seen.push_back(tracker);
+      add("person tracking, " + tracker + " (baseline; " + source + " by its authors, not measured here)",
+          "trackers.csv fps", "frames/s", ToDouble(Column(*c, row, "fps")), tracker);
+    }
+  }
+  return rows;
+}
+
+// A rate: whole numbers from 1000 up (no exponent), else three significant digits.
+std::string PerSecondText(double v) { return v >= 1000 ? fmt::format("{:.0f}", v) : eval::FormatNumber(v, 3); }
+
+// The machine a summary names (config or timing "machine", "host" or "cpu"); empty: none.
+std::string MachineOf(const eval::Summary& s) {
+  for (const nlohmann::json* j : {&s.config, &s.timing}) {
+    for (const char* key : {"machine", "host", "cpu"}) {
+      if (j->is_object() && j->contains(key) && (*j)[key].is_string()) return (*j)[key].get<std::string>();
+    }
+  }
+  return {};
+}
+
+// Returns false (and writes nothing) when no input has a timing the table knows.
+bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vector<EvalKind>& kinds,
+                        std::string* html) {
+  std::vector<std::vector<std::string>> rows;
+  bool any_machine = false;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string machine = MachineOf(inputs[i].summary);
+    any_machine = any_machine || !machine.empty();
+    for (const SpeedRow& r : SpeedRows(inputs[i], kinds[i])) {
+      rows.push_back({inputs[i].name, r.stage, PerSecondText(r.per_second),
+                      r.wall_per_second > 0 ? PerSecondText(r.wall_per_second) : "-", r.unit,
+                      r.reference.empty() ? "-" : r.reference, r.reference_source.empty() ? "-" : r.reference_source,
+                      r.key, machine.empty() ? "not recorded" : machine});
+    }
+  }
+  if (rows.empty()) return false;
+  std::vector<std::string> header = {"folder", "stage", "ours", "ours, wall clock", "unit", "dissertation",
+                                     "the dissertation's figure", "timing key", "machine"};
+  if (!any_machine) {
+    header.pop_back();
+    for (auto& row : rows) row.pop_back();
+  }
+  *html += "<section id=\"speed\">\n<h2>Speed</h2>\n";
+  *html += "<p>Every stage's rate from the timing of each folder's summary.json (per second; microseconds or "
+           "milliseconds per item inverted), the baselines measured in the same run beside ours, and the "
+           "dissertation's figure for the same stage where it gives one. Its figures are from Visual C++ on a "
+           "1.6 GHz Dell Inspiron 700m laptop; ours from the machine that ran each eval";
+  *html += any_machine ? ".</p>\n" : " (summary.json does not name it).</p>\n";
+  AppendRows(header, rows, {}, html);
+  *html += "<p class=\"note\">The door eval's <code>fps_METHOD_WxH</code> counts the CPU time of one thread, "
+           "<code>fps_wall_METHOD_WxH</code> (the wall-clock column) elapsed time; the 30 Hz of Sec. 3.4 is the "
+           "rate at which its camera delivered the images that KLT processed, not a timed stage.</p>\n</section>\n";
+  return true;
 }
 
 void AppendFigure(const Figure& f, std::string* html) {
@@ -451,6 +717,9 @@ std::string RenderHtmlReport(const std::vector<ReportInput>& inputs, const Repor
   for (EvalKind k : present) {
     html += fmt::format("<li><a href=\"#kind-{}\">{}</a></li>\n", ToString(k), EscapeHtml(KindTitle(k)));
   }
+  std::string speed;
+  const bool has_speed = AppendSpeedSection(inputs, kinds, &speed);
+  if (has_speed) html += "<li><a href=\"#speed\">Speed</a></li>\n";
   html += "<li>Result folders<ul>\n";
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     html += fmt::format("<li><a href=\"#result-{}\">{}</a></li>\n", i + 1, EscapeHtml(inputs[i].name));
@@ -476,6 +745,7 @@ std::string RenderHtmlReport(const std::vector<ReportInput>& inputs, const Repor
     html += "</p>\n</section>\n";
   }
 
+  html += speed;
   html += "<h2>Result folders</h2>\n";
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const ReportInput& input = inputs[i];

@@ -67,6 +67,7 @@ std::string_view ToString(EvalKind kind) {
     case EvalKind::kKltBench: return "klt_bench";
     case EvalKind::kPathfollowSim: return "pathfollow_sim";
     case EvalKind::kPathfollowGrief: return "pathfollow_grief";
+    case EvalKind::kPathfollowCorridor: return "pathfollow_corridor";
     case EvalKind::kDoors: return "doors";
     case EvalKind::kPerson: return "person";
     case EvalKind::kOther: return "other";
@@ -79,6 +80,7 @@ std::string_view KindTitle(EvalKind kind) {
     case EvalKind::kKltBench: return "KLT tracking under brightness change (Sec. 3.2, App. A)";
     case EvalKind::kPathfollowSim: return "Path following in closed loop (Table 3.1, Fig. 3.8, 3.11, 3.17)";
     case EvalKind::kPathfollowGrief: return "Turn direction on GRIEF place pairs (Sec. 3.1)";
+    case EvalKind::kPathfollowCorridor: return "Segment transitions on a corridor driven twice (Sec. 3.3)";
     case EvalKind::kDoors: return "Door detection (Ch. 5)";
     case EvalKind::kPerson: return "Person following (Ch. 4)";
     case EvalKind::kOther: return "Other results";
@@ -88,8 +90,9 @@ std::string_view KindTitle(EvalKind kind) {
 
 const std::vector<EvalKind>& AllKinds() {
   static const std::vector<EvalKind> kinds = {EvalKind::kPathfollowSim, EvalKind::kPathfollowGrief,
-                                              EvalKind::kKltBench,      EvalKind::kDoors,
-                                              EvalKind::kPerson,        EvalKind::kOther};
+                                              EvalKind::kPathfollowCorridor, EvalKind::kKltBench,
+                                              EvalKind::kDoors,         EvalKind::kPerson,
+                                              EvalKind::kOther};
   return kinds;
 }
 
@@ -97,6 +100,7 @@ EvalKind DetectKind(const ReportInput& input) {
   if (HasCsv(input, "conditions.csv") && HasCsv(input, "images.csv")) return EvalKind::kKltBench;
   if (HasCsv(input, "table_3_1.csv")) return EvalKind::kPathfollowSim;
   if (HasCsv(input, "grief_sets.csv")) return EvalKind::kPathfollowGrief;
+  if (HasCsv(input, "transitions.csv") && HasCsv(input, "decisions.csv")) return EvalKind::kPathfollowCorridor;
   const bool roc = std::any_of(input.csv_files.begin(), input.csv_files.end(), [](const ReportCsv& c) {
     return c.file_name.rfind("roc_", 0) == 0;
   });

@@ -99,6 +99,46 @@ class ReportPlotsTest : public testing::TempDirTest {
     return dir_ / "grief";
   }
 
+  // A door eval folder as `otsv eval doors --method all --ablation --convergence --calibration
+  // both` writes it, with the files the report draws Fig. 5.14 and 5.18-5.23 from, and the page
+  // of example detections.
+  fs::path DoorFolder(bool uncalibrated) {
+    Write("doors/summary.json", R"({"metrics": {"convergence_images": 2}, "timing": {"fps_ddmcmc_90_320x240": 8,
+        "fps_wall_ddmcmc_90_320x240": 7.5, "fps_adaboost_320x240": 20, "ms_per_iteration_ddmcmc_weighted": 0.05},
+        "config": {"command": "otsv eval doors --sim-n 20 --method all --ablation"}})");
+    const std::string roc =
+        "threshold,detection_rate_iou50,fp_per_image_iou50,detection_rate_iou30,fp_per_image_iou30\n"
+        "0.9,0.1,0,0.1,0\n0.7,0.5,0.1,0.55,0.1\n0.5,0.8,0.4,0.85,0.3\n0.3,0.9,1.2,0.9,1\n";
+    std::vector<std::string> methods = {"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"};
+    if (uncalibrated) methods.push_back("ddmcmc_uncalibrated");
+    std::string table = "method,true_positive,false_positive,gt_doors,images,threshold\n";
+    for (const std::string& m : methods) {
+      Write("doors/roc_" + m + ".csv", roc);
+      // mcmc: 18 of 20 doors at 0.1 false positives per image (the dissertation: 430/462 = 0.931,
+      // 30/477 = 0.0629).
+      table += m + (m == "mcmc" ? ",18,1,20,10,0.36\n" : ",12,5,20,10,0.36\n");
+    }
+    Write("doors/table_5_1.csv", table);
+    Write("doors/ablation.csv", "name,cues,eer\nf1_width,width,0.2\ng4_color,color,0.26\nK1,width,0.2\n"
+                                "K2,width+color,0.15\nK5,width+color+concavity,0.12\n");
+    std::string cues = "curve,false_positive_rate,true_positive_rate\n";
+    for (const char* c : {"f1_width", "g4_color", "K1", "K2", "K5"}) {
+      cues += std::string(c) + ",0,0\n" + c + ",0.2,0.7\n" + c + ",0.5,0.9\n" + c + ",1,1\n";
+    }
+    Write("doors/ablation_roc.csv", cues);
+    Write("doors/candidates_roc.csv",
+          "threshold,false_positive_rate,true_positive_rate\ninf,0,0\n0.5,0.1,0.8\n0,1,1\n");
+    Write("doors/convergence.csv", "iteration,mcmc_weighted,ddmcmc_weighted\n1,0.2,0.3\n2,0.25,0.4\n3,0.3,0.45\n");
+    fs::create_directories(dir_ / "doors/examples");
+    cv::Mat img(60, 80, CV_8UC3, cv::Scalar(200, 200, 200));
+    img(cv::Rect(10, 10, 20, 45)).setTo(cv::Scalar(0, 255, 0));
+    EXPECT_TRUE(cv::imwrite((dir_ / "doors/examples/ddmcmc_000.png").string(), img));
+    EXPECT_TRUE(cv::imwrite((dir_ / "doors/examples/adaboost_000.png").string(), img));
+    Write("doors/examples.csv", "file,method,image,tp,fp,missed\nexamples/ddmcmc_000.png,ddmcmc,img/000.png,1,0,0\n"
+                                "examples/adaboost_000.png,adaboost,img/000.png,0,1,1\n");
+    return dir_ / "doors";
+  }
+
   std::vector<ReportInput> Inputs(const std::vector<fs::path>& dirs) {
     std::vector<ReportInput> out;
     for (const auto& d : dirs) out.push_back(ReadReportInput(d));
@@ -297,6 +337,161 @@ TEST_F(ReportPlotsTest, MissingInterpreterSkipsAndABrokenInputFails) {
   Write("klt/conditions.csv", "condition,gain,bias,tracker\ngain_1,1,0,ours\n");
   const auto broken = Inputs({dir_ / "klt"});
   EXPECT_THROW(RunPlots(broken, out, Options()), std::runtime_error);
+}
+
+TEST_F(ReportPlotsTest, DoorFolderGivesFig518To523Table51AndTheEers) {
+  if (!HaveMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed for /usr/bin/python3; skipping";
+  const auto inputs = Inputs({DoorFolder(true)});
+  ASSERT_EQ(DetectKind(inputs[0]), EvalKind::kDoors);
+  const fs::path out = dir_ / "report";
+  fs::create_directories(out);
+  const PlotResult plots = RunPlots(inputs, out, Options());
+  EXPECT_TRUE(plots.warnings.empty()) << plots.warnings.front();
+  std::vector<std::string> files;
+  for (const Figure& f : plots.figures) {
+    files.push_back(f.file);
+    EXPECT_TRUE(IsPng(out / f.file)) << f.file;
+    ASSERT_EQ(f.commands.size(), 1u) << f.file;
+    EXPECT_EQ(f.commands[0], "otsv eval doors --sim-n 20 --method all --ablation") << f.file;
+  }
+  const std::vector<std::string> expected = {
+      "figures/doors_roc_methods_doors.png",      "figures/doors_roc_calibration_doors.png",
+      "figures/doors_roc_single_cues_doors.png",  "figures/doors_roc_combinations_doors.png",
+      "figures/doors_eer_doors.png",              "figures/doors_convergence_doors.png",
+      "figures/doors_examples_doors.png"};
+  EXPECT_EQ(files, expected);
+
+  const std::string html = RenderHtmlReport(inputs, {}, plots);
+  const std::size_t section = html.find("id=\"kind-doors\""), folders = html.find("<h2>Result folders</h2>");
+  ASSERT_NE(section, std::string::npos);
+  const std::string doors = html.substr(section, folders - section);
+  EXPECT_NE(doors.find("<img src=\"figures/doors_roc_calibration_doors.png\""), std::string::npos);
+  EXPECT_NE(doors.find("Fig. 5.19"), std::string::npos);
+  EXPECT_NE(doors.find("green boxes are true positives, red false positives, blue the labelled doors"),
+            std::string::npos);
+  // Table 5.1 beside the dissertation's: MCMC's 18 of 20 and 1 false positive on 10 images
+  // against its 430 and 30; our rates 0.9 and 0.1 beside its 0.931 (better, bold) and 0.0629.
+  EXPECT_NE(doors.find("<td>doors</td><td>mcmc</td><td class=\"num\">10</td><td class=\"num\">20</td>"
+                       "<td class=\"num\">18</td><td class=\"num\">430</td><td class=\"num\">1</td>"
+                       "<td class=\"num\">30</td><td class=\"num\">0.9</td><td class=\"num better\">0.931</td>"
+                       "<td class=\"num\">0.1</td><td class=\"num better\">0.0629</td>"),
+            std::string::npos);
+  // ddmcmc_90 has no row in the dissertation's table.
+  EXPECT_NE(doors.find("<td>ddmcmc_90</td><td class=\"num\">10</td><td class=\"num\">20</td><td class=\"num\">12"
+                       "</td><td>-</td>"),
+            std::string::npos);
+  // The EER table: K5 the lowest (bold), beside the dissertation's 0.05; a single cue without one.
+  EXPECT_NE(doors.find("<td>K5</td><td>width + color + concavity</td><td class=\"num better\">0.12</td>"
+                       "<td class=\"num\">0.05</td>"),
+            std::string::npos);
+  EXPECT_NE(doors.find("<td>g4_color</td><td>color</td><td class=\"num\">0.26</td><td>-</td>"), std::string::npos);
+  // The speed section: DDMCMC at 90% beside the dissertation's 4.2 frames/s.
+  const std::size_t speed = html.find("<section id=\"speed\">");
+  ASSERT_NE(speed, std::string::npos);
+  EXPECT_NE(html.find("<td>door detection, ddmcmc_90, 320x240</td><td class=\"num\">8</td><td class=\"num\">7.5</td>"
+                      "<td>frames/s</td><td class=\"num\">4.2</td>",
+                      speed),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>door search, one iteration, ddmcmc_weighted</td><td class=\"num\">20000</td><td>-</td>"
+                      "<td>iterations/s</td><td>-</td>",
+                      speed),
+            std::string::npos);
+}
+
+TEST_F(ReportPlotsTest, CalibrationFigureOnlyWithBothCurves) {
+  if (!HaveMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed for /usr/bin/python3; skipping";
+  const auto inputs = Inputs({DoorFolder(false)});
+  const fs::path out = dir_ / "report";
+  fs::create_directories(out);
+  const PlotResult plots = RunPlots(inputs, out, Options());
+  ASSERT_FALSE(plots.figures.empty());
+  EXPECT_EQ(plots.figures[0].file, "figures/doors_roc_methods_doors.png");
+  for (const Figure& f : plots.figures) EXPECT_NE(f.file, "figures/doors_roc_calibration_doors.png");
+  EXPECT_FALSE(fs::exists(out / "figures/doors_roc_calibration_doors.png"));
+}
+
+// eval pathfollow --corridor: its own kind, a table per variant and gate, and the figure.
+TEST_F(ReportPlotsTest, CorridorTransitionsGetTheirOwnSection) {
+  Write("pf_corridor/summary.json", R"({"metrics": {
+      "combination_gate0.8": {"transitions_expected": 2, "transitions_found": 2, "within_truth": 1,
+        "share_within_truth": 0.5, "mean_abs_offset_frames": 2.5, "median_abs_offset_frames": 2.5,
+        "max_abs_offset_frames": 4},
+      "vision_only_gate0.8": {"transitions_expected": 2, "transitions_found": 1, "within_truth": 0,
+        "share_within_truth": 0, "mean_abs_offset_frames": 6, "median_abs_offset_frames": 6,
+        "max_abs_offset_frames": 6}},
+      "timing": {"us_per_replay_step": 50},
+      "config": {"command": "otsv eval pathfollow --corridor data", "segments": 3, "segment_s": 1,
+                 "assumed_rate_hz": 10}})");
+  Write("pf_corridor/transitions.csv",
+        "variant,min_progress,segment,milestone_ref_frame,truth_query_frames,transition_query_frame,offset_frames,"
+        "within_truth,taught_features\ncombination,0.8,1,10,8 9 10 11 12,9,-1,1,5\n"
+        "combination,0.8,2,20,18 19 20 21 22,16,-4,0,6\nvision_only,0.8,1,10,8 9 10 11 12,16,6,0,5\n"
+        "vision_only,0.8,2,20,18 19 20 21 22,-1,,0,6\n");
+  Write("pf_corridor/decisions.csv", "variant,min_progress,query_frame,segment,state,reason,features,delta,"
+                                     "heading_right_rad\ncombination,0.8,0,0,following,,5,0.01,0.02\n");
+  const auto inputs = Inputs({dir_ / "pf_corridor"});
+  ASSERT_EQ(DetectKind(inputs[0]), EvalKind::kPathfollowCorridor);
+  PlotResult plots;
+  if (HaveMatplotlib()) {
+    const fs::path out = dir_ / "report";
+    fs::create_directories(out);
+    plots = RunPlots(inputs, out, Options());
+    ASSERT_EQ(plots.figures.size(), 1u);
+    EXPECT_EQ(plots.figures[0].file, "figures/pathfollow_corridor_pf_corridor.png");
+    EXPECT_EQ(plots.figures[0].kind, EvalKind::kPathfollowCorridor);
+    EXPECT_TRUE(IsPng(out / plots.figures[0].file));
+  }
+  const std::string html = RenderHtmlReport(inputs, {}, plots);
+  EXPECT_NE(html.find("id=\"kind-pathfollow_corridor\""), std::string::npos);
+  EXPECT_EQ(html.find("id=\"kind-other\""), std::string::npos);
+  EXPECT_NE(html.find("<td>pf_corridor</td><td>combination</td><td class=\"num\">0.8</td><td>2/2</td>"
+                      "<td class=\"num\">1</td><td class=\"num\">0.5</td><td class=\"num\">2.5</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>vision_only</td><td class=\"num\">0.8</td><td>1/2</td>"), std::string::npos);
+  // The replay step in the speed table: 50 us, 20000 steps/s, beside Sec. 3.4's 30 Hz.
+  EXPECT_NE(html.find("<td>path following, one replay step</td><td class=\"num\">20000</td><td>-</td>"
+                      "<td>steps/s</td><td class=\"num\">30</td>"),
+            std::string::npos);
+}
+
+// The speed table over several kinds: KLT microseconds per frame inverted, ours and OpenCV's;
+// person baselines measured in the run; no section when no folder has a timing it knows.
+TEST_F(ReportPlotsTest, SpeedTableOverEveryInput) {
+  Write("klt/summary.json", R"({"metrics": {}, "timing": {"us_per_frame_ours": 250, "us_per_frame_opencv": 200,
+      "mean_us_per_frame_ours": 260, "timing_features": 60, "timing_size": "320x240"}, "config": {}})");
+  Write("klt/conditions.csv", "condition,gain,bias,tracker,survival\ngain_1,1,0,ours,0.9\n");
+  Write("klt/images.csv", "image,tracker\nsyn,ours\n");
+  Write("person/summary.json", R"({"metrics": {"precision_20px_bsfs": 0.9}, "timing": {"fps_bsfs_320x240": 400,
+      "fps_kcf": 50}, "config": {"machine": "test box"}})");
+  const auto inputs = Inputs({dir_ / "klt", dir_ / "person"});
+  const std::string html = RenderHtmlReport(inputs);
+  EXPECT_NE(html.find("<a href=\"#speed\">Speed</a>"), std::string::npos);
+  EXPECT_NE(html.find("<td>KLT tracking, ours, 60 features, 320x240 (median frame)</td><td class=\"num\">4000</td>"
+                      "<td>-</td><td>frames/s</td><td class=\"num\">30</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>KLT tracking, opencv (baseline), 60 features, 320x240 (median frame)</td>"
+                      "<td class=\"num\">5000</td><td>-</td><td>frames/s</td><td>-</td>"),
+            std::string::npos);
+  const std::size_t speed = html.find("<section id=\"speed\">"), folders = html.find("<h2>Result folders</h2>");
+  ASSERT_NE(speed, std::string::npos);
+  EXPECT_EQ(html.substr(speed, folders - speed).find("mean_us_per_frame_ours"), std::string::npos);
+  EXPECT_NE(html.find("<td>person tracking, bsfs, 320x240</td><td class=\"num\">400</td><td>-</td><td>frames/s</td>"
+                      "<td class=\"num\">16</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>person tracking, kcf (baseline)</td><td class=\"num\">50</td><td>-</td><td>frames/s</td>"
+                      "<td>-</td>"),
+            std::string::npos);
+  // The machine column: the person summary names one, the KLT summary none.
+  EXPECT_NE(html.find("<td>fps_kcf</td><td>test box</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>us_per_frame_ours</td><td>not recorded</td>"), std::string::npos);
+
+  Write("plain/summary.json", R"({"metrics": {}, "timing": {"wall_s": 3}, "config": {}})");
+  const std::string none = RenderHtmlReport(Inputs({dir_ / "plain"}));
+  EXPECT_EQ(none.find("id=\"speed\""), std::string::npos);
+  // No summary names its machine: no machine column.
+  const std::string klt = RenderHtmlReport(Inputs({dir_ / "klt"}));
+  EXPECT_NE(klt.find("<td>us_per_frame_ours</td></tr>"), std::string::npos);
+  EXPECT_NE(klt.find("(summary.json does not name it)"), std::string::npos);
 }
 
 }  // namespace

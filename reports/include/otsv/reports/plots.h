@@ -17,10 +17,12 @@ struct ReportInput;
 //   klt_bench         conditions.csv and images.csv          (otsv bench klt)
 //   pathfollow_sim    table_3_1.csv                          (otsv eval pathfollow --sim/--runs)
 //   pathfollow_grief  grief_sets.csv                         (otsv eval pathfollow --grief)
-//   doors             table_5_1.csv or any roc_*.csv         (otsv eval doors, issue 5)
+//   pathfollow_corridor transitions.csv and decisions.csv    (otsv eval pathfollow --corridor)
+//   doors             table_5_1.csv, any roc_*.csv, or a corridor drive's tracks.csv
+//                                                            (otsv eval doors, issue 5)
 //   person            metrics precision_20px_* / success_auc_* (otsv eval person, issue 6)
 //   other             anything else (shown as tables only)
-enum class EvalKind { kKltBench, kPathfollowSim, kPathfollowGrief, kDoors, kPerson, kOther };
+enum class EvalKind { kKltBench, kPathfollowSim, kPathfollowGrief, kPathfollowCorridor, kDoors, kPerson, kOther };
 
 std::string_view ToString(EvalKind kind);
 // The section heading of a kind, e.g. "Path following in the simulator (Table 3.1)".

@@ -660,8 +660,8 @@ def plot_door_examples(figs, folder, summary):
         ax.imshow(img, cmap="gray" if img.ndim == 2 else None)
         ax.set_title(f"{r['method']}: {os.path.basename(r['image'])}\nTP {r['tp']}, FP {r['fp']}, "
                      f"missed {r['missed']}", fontsize=7)
-    fig.legend(handles=[Patch(color="tab:green", label="true positive"), Patch(color="tab:red", label="false positive"),
-                        Patch(color="tab:blue", label="missed labelled door")],
+    fig.legend(handles=[Patch(color="lime", label="true positive"), Patch(color="red", label="false positive"),
+                        Patch(color="blue", label="missed labelled door")],
                loc="lower center", ncol=3, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
     figs.save(fig, f"doors_examples_{folder_name(folder)}", "doors",
               f"Example detections ({base_name(folder)})",

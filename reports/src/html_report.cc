@@ -521,6 +521,12 @@ std::vector<SpeedRow> SpeedRows(const ReportInput& in, EvalKind kind) {
       const bool wall = StartsWith(key, "fps_wall_");
       if (wall && t.contains("fps_" + key.substr(9))) continue;  // beside its CPU-time rate
       const auto [what, size] = SplitSize(key.substr(wall ? 9 : 4));
+      // eval person --seq writes fps_bsfs and fps_bsfs_WxH, the same number: shown once, with the size.
+      bool sized_twin = false;
+      for (const auto& [other, w] : t.items()) {
+        sized_twin = sized_twin || (size.empty() && other != key && SplitSize(other).first == key && w == v);
+      }
+      if (sized_twin) continue;
       std::string stage;
       if (what == "render") {
         stage = "simulator rendering (not a stage of the method)";

@@ -462,7 +462,7 @@ TEST_F(ReportPlotsTest, SpeedTableOverEveryInput) {
   Write("klt/conditions.csv", "condition,gain,bias,tracker,survival\ngain_1,1,0,ours,0.9\n");
   Write("klt/images.csv", "image,tracker\nsyn,ours\n");
   Write("person/summary.json", R"({"metrics": {"precision_20px_bsfs": 0.9}, "timing": {"fps_bsfs_320x240": 400,
-      "fps_kcf": 50}, "config": {"machine": "test box"}})");
+      "fps_bsfs": 400, "fps_kcf": 50}, "config": {"machine": "test box"}})");
   const auto inputs = Inputs({dir_ / "klt", dir_ / "person"});
   const std::string html = RenderHtmlReport(inputs);
   EXPECT_NE(html.find("<a href=\"#speed\">Speed</a>"), std::string::npos);
@@ -483,6 +483,9 @@ TEST_F(ReportPlotsTest, SpeedTableOverEveryInput) {
             std::string::npos);
   // The machine column: the person summary names one, the KLT summary none.
   EXPECT_NE(html.find("<td>fps_kcf</td><td>test box</td>"), std::string::npos);
+  // fps_bsfs is fps_bsfs_320x240 without the size: one row.
+  EXPECT_EQ(html.substr(speed, folders - speed).find("<td>fps_bsfs</td>"), std::string::npos);
+  EXPECT_NE(html.substr(speed, folders - speed).find("<td>fps_bsfs_320x240</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>us_per_frame_ours</td><td>not recorded</td>"), std::string::npos);
 
   Write("plain/summary.json", R"({"metrics": {}, "timing": {"wall_s": 3}, "config": {}})");

@@ -393,6 +393,18 @@ DOOR_METHOD_STYLE = {"adaboost": ("tab:green", "-"), "mcmc": ("tab:orange", "-")
                      "ddmcmc_90": ("tab:purple", "--"), "ddmcmc_uncalibrated": ("tab:red", "-")}
 
 
+def read_optional_csv(figs, path, columns, what):
+    """The rows of `path`; None when it is absent, or (with a warning) lacks one of `columns`."""
+    if not os.path.exists(path):
+        return None
+    rows = read_csv(path)
+    for col in columns:
+        if rows and col not in rows[0]:
+            figs.warn(f"{path}: no column '{col}'; {what} not drawn")
+            return None
+    return rows
+
+
 def base_name(folder):
     return os.path.basename(os.path.normpath(folder))
 
@@ -441,6 +453,9 @@ def draw_door_rocs(ax, curves, ours):
         ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color=color, lw=1.5, label=method)
         if method in ours:
             ax.plot(*ours[method], "o", color=color, ms=5, mec="black", mew=0.6)
+    ax.set_xlabel("false positives per image")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
 
 
 def plot_door_methods_roc(figs, folder, summary):
@@ -463,9 +478,6 @@ def plot_door_methods_roc(figs, folder, summary):
                 ms=12, mec="black", mew=0.6,
                 label=f"dissertation adaboost ({tp / DISSERTATION_DOORS:.2f} at "
                       f"{fp / DISSERTATION_DOOR_IMAGES:.2f}, Table 5.1)" if k == 0 else None)
-        ax.set_xlabel("false positives per image")
-        ax.set_ylim(0, 1.02)
-        ax.grid(alpha=0.3)
     axes[0].set_ylabel("detection rate (IoU >= 0.5)")
     axes[0].set_title("whole range", fontsize=9)
     axes[1].set_xlim(0, 0.3)
@@ -488,10 +500,7 @@ def plot_door_calibration_roc(figs, folder, summary):
     plt = figs.plt
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     draw_door_rocs(ax, [("ddmcmc", cal), ("ddmcmc_uncalibrated", uncal)], door_operating_points(folder))
-    ax.set_xlabel("false positives per image")
     ax.set_ylabel("detection rate (IoU >= 0.5)")
-    ax.set_ylim(0, 1.02)
-    ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower right")
     figs.save(fig, f"doors_roc_calibration_{folder_name(folder)}", "doors",
               f"Fig. 5.19: DDMCMC calibrated against uncalibrated ({base_name(folder)})",
@@ -507,14 +516,10 @@ def is_combination(name):
 
 def read_ablation_rocs(figs, folder):
     """{curve: [(false positive rate, true positive rate)]} from ablation_roc.csv, in file order."""
-    path = os.path.join(folder, "ablation_roc.csv")
-    if not os.path.exists(path):
+    rows = read_optional_csv(figs, os.path.join(folder, "ablation_roc.csv"),
+                             ("curve", "false_positive_rate", "true_positive_rate"), "the cue ROC curves")
+    if rows is None:
         return {}
-    rows = read_csv(path)
-    for col in ("curve", "false_positive_rate", "true_positive_rate"):
-        if rows and col not in rows[0]:
-            figs.warn(f"{path}: no column '{col}'; the cue ROC curves not drawn")
-            return {}
     curves = {}
     for r in rows:
         curves.setdefault(r["curve"], []).append((num(r["false_positive_rate"]), num(r["true_positive_rate"])))
@@ -533,12 +538,9 @@ def plot_cue_rocs(figs, folder, summary):
         return
     eers = ablation_eers(folder)
     plt = figs.plt
-    allc = None
-    path = os.path.join(folder, "candidates_roc.csv")
-    if os.path.exists(path):
-        rows = read_csv(path)
-        if rows and "false_positive_rate" in rows[0]:
-            allc = sorted((num(r["false_positive_rate"]), num(r["true_positive_rate"])) for r in rows)
+    rows = read_optional_csv(figs, os.path.join(folder, "candidates_roc.csv"),
+                             ("false_positive_rate", "true_positive_rate"), "the all-cues curve")
+    allc = sorted((num(r["false_positive_rate"]), num(r["true_positive_rate"])) for r in rows) if rows else None
     for combos, name, title, caption in (
             (False, "single_cues", "Fig. 5.20: ROC of each cue alone",
              "Candidate-level ROC (true positive rate against false positive rate over the scored door "
@@ -603,14 +605,10 @@ def plot_door_eers(figs, folder, summary):
 
 def plot_door_convergence(figs, folder, summary):
     """Fig. 5.14: score against iteration of MCMC and DDMCMC, weighted and unweighted."""
-    conv = os.path.join(folder, "convergence.csv")
-    if not os.path.exists(conv):
+    rows = read_optional_csv(figs, os.path.join(folder, "convergence.csv"), ("iteration",), "convergence")
+    if not rows:
         return
-    rows = read_csv(conv)
-    it = pick(rows[0].keys(), "iteration") if rows else None
-    if it is None:
-        figs.warn(f"{conv}: no iteration column; convergence not drawn")
-        return
+    it = "iteration"
     series = [c for c in rows[0].keys() if c != it and not math.isnan(num(rows[0][c]))]
     plt = figs.plt
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
@@ -632,14 +630,10 @@ def plot_door_convergence(figs, folder, summary):
 
 def plot_door_examples(figs, folder, summary):
     """The page of example detections: examples.csv's images, at most 12."""
-    path = os.path.join(folder, "examples.csv")
-    if not os.path.exists(path):
+    rows = read_optional_csv(figs, os.path.join(folder, "examples.csv"),
+                             ("file", "method", "image", "tp", "fp", "missed"), "the example detections")
+    if rows is None:
         return
-    rows = read_csv(path)
-    for col in ("file", "method", "image", "tp", "fp", "missed"):
-        if rows and col not in rows[0]:
-            figs.warn(f"{path}: no column '{col}'; no example detections")
-            return
     import matplotlib.image as mpimg
     from matplotlib.patches import Patch
     shown = []

@@ -139,6 +139,20 @@ class ReportPlotsTest : public testing::TempDirTest {
     return dir_ / "doors";
   }
 
+  // Runs the script over `inputs` into dir_/report and checks that every figure is a PNG;
+  // returns the figures' files in order.
+  std::vector<std::string> PlotFiles(const std::vector<ReportInput>& inputs, PlotResult* plots) {
+    const fs::path out = dir_ / "report";
+    fs::create_directories(out);
+    *plots = RunPlots(inputs, out, Options());
+    std::vector<std::string> files;
+    for (const Figure& f : plots->figures) {
+      files.push_back(f.file);
+      EXPECT_TRUE(IsPng(out / f.file)) << f.file;
+    }
+    return files;
+  }
+
   std::vector<ReportInput> Inputs(const std::vector<fs::path>& dirs) {
     std::vector<ReportInput> out;
     for (const auto& d : dirs) out.push_back(ReadReportInput(d));
@@ -249,15 +263,9 @@ TEST_F(ReportPlotsTest, PersonAndCorridorFoldersGiveTheirTablesAndFigures) {
   EXPECT_EQ(DetectKind(inputs[1]), EvalKind::kPerson);
   EXPECT_EQ(DetectKind(inputs[2]), EvalKind::kDoors);
 
-  const fs::path out = dir_ / "report";
-  fs::create_directories(out);
-  const PlotResult plots = RunPlots(inputs, out, Options());
+  PlotResult plots;
+  const std::vector<std::string> files = PlotFiles(inputs, &plots);
   EXPECT_TRUE(plots.warnings.empty()) << plots.warnings.front();
-  std::vector<std::string> files;
-  for (const Figure& f : plots.figures) {
-    files.push_back(f.file);
-    EXPECT_TRUE(IsPng(out / f.file)) << f.file;
-  }
   const std::vector<std::string> expected = {
       "figures/doors_corridor_corridor.png", "figures/person_scores_person_seq.png",
       "figures/person_curves_person_seq_seq.png", "figures/person_examples_person_seq.png",
@@ -343,14 +351,10 @@ TEST_F(ReportPlotsTest, DoorFolderGivesFig518To523Table51AndTheEers) {
   if (!HaveMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed for /usr/bin/python3; skipping";
   const auto inputs = Inputs({DoorFolder(true)});
   ASSERT_EQ(DetectKind(inputs[0]), EvalKind::kDoors);
-  const fs::path out = dir_ / "report";
-  fs::create_directories(out);
-  const PlotResult plots = RunPlots(inputs, out, Options());
+  PlotResult plots;
+  const std::vector<std::string> files = PlotFiles(inputs, &plots);
   EXPECT_TRUE(plots.warnings.empty()) << plots.warnings.front();
-  std::vector<std::string> files;
   for (const Figure& f : plots.figures) {
-    files.push_back(f.file);
-    EXPECT_TRUE(IsPng(out / f.file)) << f.file;
     ASSERT_EQ(f.commands.size(), 1u) << f.file;
     EXPECT_EQ(f.commands[0], "otsv eval doors --sim-n 20 --method all --ablation") << f.file;
   }

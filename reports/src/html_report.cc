@@ -601,7 +601,7 @@ bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vecto
     }
   }
   if (rows.empty()) return false;
-  std::vector<std::string> header = {"folder", "stage", "ours", "ours, wall clock", "unit", "dissertation",
+  std::vector<std::string> header = {"folder", "stage", "rate", "wall clock", "unit", "dissertation",
                                      "the dissertation's figure", "timing key", "machine"};
   if (!any_machine) {
     header.pop_back();
@@ -614,9 +614,11 @@ bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vecto
            "1.6 GHz Dell Inspiron 700m laptop; ours from the machine that ran each eval";
   *html += any_machine ? ".</p>\n" : " (summary.json does not name it).</p>\n";
   AppendRows(header, rows, {}, html);
-  *html += "<p class=\"note\">The door eval's <code>fps_METHOD_WxH</code> counts the CPU time of one thread, "
-           "<code>fps_wall_METHOD_WxH</code> (the wall-clock column) elapsed time; the 30 Hz of Sec. 3.4 is the "
-           "rate at which its camera delivered the images that KLT processed, not a timed stage.</p>\n</section>\n";
+  *html += "<p class=\"note\">rate: per second as each eval times it (the door eval's "
+           "<code>fps_METHOD_WxH</code>: CPU time of one thread; KLT, GRIEF and the replay step: wall-clock time); "
+           "wall clock: the door eval's <code>fps_wall_METHOD_WxH</code>. The 30 Hz of Sec. 3.4 is the rate at "
+           "which the dissertation's camera delivered the images that KLT processed, not a timed stage.</p>\n"
+           "</section>\n";
   return true;
 }
 

@@ -558,15 +558,34 @@ std::vector<SpeedRow> SpeedRows(const ReportInput& in, EvalKind kind) {
       add("door search, one iteration, " + key.substr(17), key, "iterations/s", 1e3 / x, key.substr(17));
     }
   }
-  // eval person --otb: the baselines' speeds as their authors reported them (not measured here).
+  // eval person --otb: the trackers' speeds are in trackers.csv only, per sequence (the stored
+  // baselines' as their authors reported them): frames over seconds summed over the sequences.
   if (const ReportCsv* c = FindCsv(in, "trackers.csv")) {
-    std::vector<std::string> seen;
+    struct Sum {
+      double frames = 0, seconds = 0;
+      int sequences = 0;
+      std::string source;
+    };
+    std::vector<std::pair<std::string, Sum>> sums;
     for (const auto& row : c->rows) {
-      const std::string tracker = Column(*c, row, "tracker"), source = Column(*c, row, "fps_source");
-      if (source.empty() || source == "measured" || std::count(seen.begin(), seen.end(), tracker)) continue;
-      seen.push_back(tracker);
-      add("person tracking, " + tracker + " (baseline; " + source + " by its authors, not measured here)",
-          "trackers.csv fps", "frames/s", ToDouble(Column(*c, row, "fps")), tracker);
+      const std::string tracker = Column(*c, row, "tracker");
+      const double frames = ToDouble(Column(*c, row, "frames")), fps = ToDouble(Column(*c, row, "fps"));
+      bool timed = false;  // already a timing key
+      for (const auto& [key, v] : t.items()) timed = timed || SplitSize(key).first == "fps_" + tracker;
+      if (timed || !(frames > 0) || !(fps > 0)) continue;
+      auto it = std::find_if(sums.begin(), sums.end(), [&](const auto& p) { return p.first == tracker; });
+      if (it == sums.end()) it = sums.insert(sums.end(), {tracker, Sum{0, 0, 0, Column(*c, row, "fps_source")}});
+      it->second.frames += frames;
+      it->second.seconds += frames / fps;
+      ++it->second.sequences;
+    }
+    for (const auto& [tracker, sum] : sums) {
+      const bool reported = !sum.source.empty() && sum.source != "measured";
+      add(fmt::format("person tracking, {} ({}), over {} sequence{}", tracker,
+                      reported ? "baseline; " + sum.source + " by its authors, not measured here"
+                               : StartsWith(tracker, "bsfs") ? "measured" : "baseline",
+                      sum.sequences, sum.sequences == 1 ? "" : "s"),
+          "trackers.csv fps", "frames/s", sum.frames / sum.seconds, tracker);
     }
   }
   return rows;

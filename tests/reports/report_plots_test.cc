@@ -467,8 +467,20 @@ TEST_F(ReportPlotsTest, SpeedTableOverEveryInput) {
   Write("klt/images.csv", "image,tracker\nsyn,ours\n");
   Write("person/summary.json", R"({"metrics": {"precision_20px_bsfs": 0.9}, "timing": {"fps_bsfs_320x240": 400,
       "fps_bsfs": 400, "fps_kcf": 50}, "config": {"machine": "test box"}})");
-  const auto inputs = Inputs({dir_ / "klt", dir_ / "person"});
+  // eval person --otb: trackers timed per sequence in trackers.csv only (bsfs_mono also in the timing).
+  Write("otb/summary.json", R"({"metrics": {}, "timing": {"fps_bsfs_mono": 100}, "config": {}})");
+  Write("otb/trackers.csv", "sequence,tracker,frames,precision_20px,fps,fps_source\n"
+                            "a,struck,100,0.7,10,reported\nb,struck,100,0.8,40,reported\n"
+                            "a,kcf,100,0.5,100,measured\na,bsfs_mono,100,0.6,100,measured\n");
+  const auto inputs = Inputs({dir_ / "klt", dir_ / "person", dir_ / "otb"});
   const std::string html = RenderHtmlReport(inputs);
+  // struck: 200 frames in 10 + 2.5 s = 16 frames/s; kcf measured; bsfs_mono from its timing key only.
+  EXPECT_NE(html.find("<td>person tracking, struck (baseline; reported by its authors, not measured here), over 2 "
+                      "sequences</td><td class=\"num\">16</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>person tracking, kcf (baseline), over 1 sequence</td><td class=\"num\">100</td>"),
+            std::string::npos);
+  EXPECT_EQ(html.find("bsfs_mono (measured)"), std::string::npos);
   EXPECT_NE(html.find("<a href=\"#speed\">Speed</a>"), std::string::npos);
   EXPECT_NE(html.find("<td>KLT tracking, ours, 60 features, 320x240 (median frame)</td><td class=\"num\">4000</td>"
                       "<td>-</td><td>frames/s</td><td class=\"num\">30</td>"),

@@ -465,6 +465,8 @@ def plot_door_methods_roc(figs, folder, summary):
     if not curves:
         return
     ours = door_operating_points(folder)
+    table = os.path.join(folder, "table_5_1.csv")
+    no_doors = os.path.exists(table) and all(num(r.get("gt_doors")) == 0 for r in read_csv(table))
     plt = figs.plt
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.8))
     for k, ax in enumerate(axes):
@@ -489,7 +491,8 @@ def plot_door_methods_roc(figs, folder, summary):
               "Detection rate (a labelled door matched at IoU >= 0.5) against false positives per image as the "
               "score threshold moves; dots: our operating threshold (table_5_1.csv); stars: the dissertation's "
               "operating points (Sec. 5.9's text for MCMC and DDMCMC, Table 5.1 for Adaboost) on its 477 "
-              "real test images.", [(folder, summary)])
+              "real test images." + (" This folder's images have no labelled doors: only the false positives "
+                                     "per image tell anything." if no_doors else ""), [(folder, summary)])
 
 
 def plot_door_calibration_roc(figs, folder, summary):

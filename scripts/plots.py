@@ -639,10 +639,16 @@ def plot_door_examples(figs, folder, summary):
         return
     import matplotlib.image as mpimg
     from matplotlib.patches import Patch
+    # One panel per image: an image listed under two categories (e.g. a false positive and a
+    # miss) is drawn once, with both named.
+    by_file = {}
+    for r in rows:
+        by_file.setdefault(r["file"], (r, []))[1].append(r.get("category", "").replace("_", " "))
     shown = []
-    for r in rows[:12]:
+    for r, categories in list(by_file.values())[:12]:
         try:
-            shown.append((r, mpimg.imread(os.path.join(folder, r["file"]))))
+            shown.append((dict(r, categories=", ".join(c for c in categories if c)),
+                          mpimg.imread(os.path.join(folder, r["file"]))))
         except (OSError, ValueError, SyntaxError) as e:
             figs.warn(f"{os.path.join(folder, r['file'])}: {e}; example not shown")
     if not shown:
@@ -655,15 +661,20 @@ def plot_door_examples(figs, folder, summary):
         ax.set_axis_off()
     for ax, (r, img) in zip(axes.flat, shown):
         ax.imshow(img, cmap="gray" if img.ndim == 2 else None)
-        ax.set_title(f"{r['method']}: {os.path.basename(r['image'])}\nTP {r['tp']}, FP {r['fp']}, "
+        what = f" ({r['categories']})" if r["categories"] else ""
+        ax.set_title(f"{r['method']}: {os.path.basename(r['image'])}{what}\nTP {r['tp']}, FP {r['fp']}, "
                      f"missed {r['missed']}", fontsize=7)
-    fig.legend(handles=[Patch(color="lime", label="true positive"), Patch(color="red", label="false positive"),
-                        Patch(color="blue", label="missed labelled door")],
-               loc="lower center", ncol=3, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
+    # The eval's BGR colours (eval/src/doors.cc, DrawExample).
+    fig.legend(handles=[Patch(color="#00c800", label="true positive"), Patch(color="#ff0000", label="false positive"),
+                        Patch(color="#a0a0a0", label="door that counts neither way"),
+                        Patch(color="#0050ff", label="missed labelled door")],
+               loc="lower center", ncol=4, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
     figs.save(fig, f"doors_examples_{folder_name(folder)}", "doors",
               f"Example detections ({base_name(folder)})",
-              f"{len(shown)} of {len(rows)} examples (examples.csv) drawn by the eval: green boxes are true "
-              "positives, red false positives, blue the labelled doors that were missed.", [(folder, summary)])
+              f"{len(shown)} of {len(by_file)} example images (examples.csv) drawn by the eval, with the "
+              "detections above the operating threshold and their scores: green outlines are true positives, "
+              "red false positives, grey detections of doors that count neither way, blue boxes the labelled "
+              "doors that were missed.", [(folder, summary)])
 
 
 def plot_door_corridor(figs, folder, summary):

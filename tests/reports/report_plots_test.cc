@@ -371,7 +371,7 @@ TEST_F(ReportPlotsTest, DoorFolderGivesFig518To523Table51AndTheEers) {
   const std::string doors = html.substr(section, folders - section);
   EXPECT_NE(doors.find("<img src=\"figures/doors_roc_calibration_doors.png\""), std::string::npos);
   EXPECT_NE(doors.find("Fig. 5.19"), std::string::npos);
-  EXPECT_NE(doors.find("green boxes are true positives, red false positives, blue the labelled doors"),
+  EXPECT_NE(doors.find("green outlines are true positives, red false positives, grey detections of doors that count neither way, blue boxes the labelled doors"),
             std::string::npos);
   // Table 5.1 beside the dissertation's: MCMC's 18 of 20 and 1 false positive on 10 images
   // against its 430 and 30; our rates 0.9 and 0.1 beside its 0.931 (better, bold) and 0.0629.

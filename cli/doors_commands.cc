@@ -5,6 +5,8 @@
 //   otsv eval doors --sim corridor_doors [--trials 5] [--seed S] [--max-distance M] --out OUT
 //   otsv train doors [--db DIR] --out W.json [--split train] [--calibration ...]
 
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -15,6 +17,7 @@
 #include "otsv/base/number.h"
 #include "otsv/eval/doors.h"
 #include "otsv/eval/doors_corridor.h"
+#include "otsv/eval/doors_open.h"
 
 namespace otsv::cli {
 namespace {
@@ -46,8 +49,32 @@ struct EvalDoorsArgs {
   eval::DoorCorridorOptions corridor;
   std::string db, weights, out_dir, methods = "all", classes = "0", sim, shard;
   int jobs = 1;
+  bool open = false;
+  double open_step_m = 0.10;
   bool quiet = false;
 };
+
+// --open: the post-plane test of Sec. 5.7 on two views of generated door images (Fig. 5.28).
+int RunEvalOpenDoors(const EvalDoorsArgs& a) {
+  if (!a.db.empty() || !a.sim.empty() || !a.shard.empty()) {
+    throw UsageError("eval doors --open: generates its own two-view images; not with --db, --sim or --shard");
+  }
+  eval::OpenDoorEvalOptions o;
+  o.images = a.options.sim_n;
+  o.seed = a.options.sim_seed;
+  o.step_m = a.open_step_m;
+  o.progress = a.quiet ? nullptr : &std::cerr;
+  std::string error;
+  if (!o.Check(&error)) throw UsageError(error);
+  const eval::Summary s = eval::RunOpenDoorEval(o, a.out_dir);
+  const auto& m = s.metrics;
+  std::cout << fmt::format("open doors: {} closed and {} open or ajar doors tested ({} without enough points); "
+                           "EER {}, AUC {}\nwrote {}/summary.json\n",
+                           m.at("doors_closed").get<int>(), m.at("doors_open_or_ajar").get<int>(),
+                           m.at("doors_without_enough_points").get<int>(), m.at("open_door_eer").dump(),
+                           m.at("open_door_auc").dump(), a.out_dir);
+  return 0;
+}
 
 // --sim corridor_doors: the corridor drive (Fig. 5.25).
 int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
@@ -68,6 +95,7 @@ int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
 }
 
 int RunEvalDoors(const EvalDoorsArgs& a) {
+  if (a.open) return RunEvalOpenDoors(a);
   if (!a.sim.empty()) return RunEvalDoorsCorridor(a);
   eval::DoorEvalOptions o = a.options;
   o.db = a.db;
@@ -151,6 +179,11 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   ed->add_flag("--skip-bad", eo.dataset.skip_bad, "Skip bad items with a warning instead of failing");
   ed->add_flag("--quiet", ea->quiet, "No progress lines on stderr");
+  ed->add_flag("--open", ea->open,
+               "Open-door test (Sec. 5.7, Fig. 5.28) on --sim-n generated images, each seen from two camera "
+               "positions");
+  ed->add_option("--open-step", ea->open_step_m, "--open: the second view's sideways camera move, m")
+      ->capture_default_str();
   ed->add_option("--sim", ea->sim,
                  "Drive this scenario (corridor_doors) and track doors on its cameras (Fig. 5.25); --method: one "
                  "method, default ddmcmc_90");

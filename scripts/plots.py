@@ -705,8 +705,37 @@ def plot_door_corridor(figs, folder, summary):
 
 
 
+def plot_door_open(figs, folder, summary):
+    """Fig. 5.28: the open-door test (Sec. 5.7) as an ROC, from eval doors --open."""
+    rows = read_optional_csv(figs, os.path.join(folder, "open_roc.csv"),
+                             ("false_positive_rate", "true_positive_rate"), "the open-door ROC")
+    if not rows:
+        return
+    m = summary.get("metrics", {})
+    plt = figs.plt
+    fig, ax = plt.subplots(figsize=(4.8, 3.8))
+    ax.plot([num(r["false_positive_rate"]) for r in rows], [num(r["true_positive_rate"]) for r in rows], lw=1.6,
+            label=f"open or ajar against closed (EER {num(m.get('open_door_eer')):.3f})")
+    ax.plot([0, 1], [1, 0], color="0.6", lw=0.6, ls=":")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("false positive rate (closed doors called open)")
+    ax.set_ylabel("true positive rate")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    figs.save(fig, f"doors_open_{folder_name(folder)}", "doors", f"Fig. 5.28: open doors ({base_name(folder)})",
+              f"The post-plane test of Sec. 5.7 between two views of each labelled door (the camera moved "
+              f"{num(summary.get('config', {}).get('step_m')):.2f} m sideways): the score is the share of points "
+              f"between the posts that the posts' homography does not explain. "
+              f"{m.get('doors_closed', 0)} closed and {m.get('doors_open_or_ajar', 0)} open or ajar doors; "
+              f"{m.get('doors_without_enough_points', 0)} more had too few tracked points and are left out. "
+              f"Open doors alone against closed: EER {num(m.get('open_door_eer_open_only')):.3f}. The dissertation "
+              "shows its ROC (Fig. 5.28) without a figure in the text.", [(folder, summary)])
+
+
 def plot_doors(figs, folder, summary):
     plot_door_corridor(figs, folder, summary)
+    plot_door_open(figs, folder, summary)
     plot_door_methods_roc(figs, folder, summary)
     plot_door_calibration_roc(figs, folder, summary)
     plot_cue_rocs(figs, folder, summary)

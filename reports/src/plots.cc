@@ -106,7 +106,7 @@ EvalKind DetectKind(const ReportInput& input) {
   });
   const nlohmann::json& m = input.summary.metrics;
   const bool corridor = HasCsv(input, "tracks.csv") && m.is_object() && m.contains("detection_rate_corridor");
-  if (roc || HasCsv(input, "table_5_1.csv") || corridor) return EvalKind::kDoors;
+  if (roc || HasCsv(input, "table_5_1.csv") || HasCsv(input, "open_roc.csv") || corridor) return EvalKind::kDoors;
   const bool person_trials = HasCsv(input, "trials.csv") && m.is_object() && m.contains("trials_succeeded");
   // trackers.csv: eval person --seq or --otb (whose metrics are nested per sequence).
   if (HasMetricPrefix(m, "precision_20px_") || HasMetricPrefix(m, "success_auc_") || person_trials ||

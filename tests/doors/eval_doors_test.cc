@@ -1,6 +1,7 @@
 #include "otsv/eval/doors.h"
 #include "otsv/eval/door_dataset.h"
 #include "otsv/eval/doors_corridor.h"
+#include "otsv/eval/doors_open.h"
 
 #include <gtest/gtest.h>
 
@@ -139,6 +140,27 @@ TEST_F(EvalDoorsTest, CorridorDriveCountsTheDoorsPassedAndFound) {
   bad.scenario = "lab";
   EXPECT_EQ(InputErrorOf([&] { RunDoorCorridorEval(bad, dir_ / "bad"); }),
             "eval doors --sim: --sim: only corridor_doors has the doors' truth");
+}
+
+// The open-door test (Sec. 5.7) on 40 two-view images: the counts add up, and open doors
+// score above closed ones (measured with seed 1: AUC 0.89 open against closed, 0.75 with
+// the ajar ones; a test that did not look between the posts would give 0.5).
+TEST_F(EvalDoorsTest, OpenDoorsScoreAboveClosedOnes) {
+  OpenDoorEvalOptions o;
+  o.images = 40;
+  const Summary s = RunOpenDoorEval(o, dir_ / "open");
+  for (const char* f : {"open_doors.csv", "open_roc.csv", "summary.json"}) EXPECT_TRUE(fs::exists(dir_ / "open" / f)) << f;
+  const auto& m = s.metrics;
+  EXPECT_EQ(m.at("doors_closed").get<int>() + m.at("doors_open_or_ajar").get<int>() +
+                m.at("doors_without_enough_points").get<int>(),
+            m.at("doors_tested").get<int>());
+  EXPECT_GE(m.at("doors_closed").get<int>(), 3);
+  EXPECT_GE(m.at("doors_open").get<int>(), 3);
+  EXPECT_GT(m.at("open_door_auc_open_only").get<double>(), 0.7);
+  EXPECT_GT(m.at("open_door_auc").get<double>(), 0.6);
+  OpenDoorEvalOptions bad;
+  bad.step_m = 0;
+  EXPECT_THROW(RunOpenDoorEval(bad, dir_ / "bad"), InputError);
 }
 
 // The simulator database's header: sizes that are not integers in range are one clear

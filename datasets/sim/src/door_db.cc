@@ -359,6 +359,7 @@ bool DoorDbOptions::Check(std::string* error) const {
   }
   if (p_no_door + p_two_doors > 1 || p_ajar + p_open > 1) return fail("probabilities add up to more than 1");
   if (!(noise_sigma >= 0 && noise_sigma <= 50)) return fail("noise sigma must be 0..50");
+  if (!(second_view_step_m >= 0 && second_view_step_m <= 1)) return fail("second view step must be 0..1 m");
   if (texture_px < 64 || texture_px > 1024 || (texture_px & (texture_px - 1)) != 0) {
     return fail("texture size must be a power of two 64..1024");
   }
@@ -450,6 +451,11 @@ DoorDbSample DoorDbGenerator::Generate(int index) {
   sensor.noise_sigma = o.noise_sigma;
   SensorModel model(sensor, o.seed ^ (0x51ed27u + static_cast<std::uint32_t>(index)));
   s.image = model.Apply(image, 0.0);
+  if (o.second_view_step_m > 0) {
+    s.world_from_second_camera = s.world_from_camera * Eigen::Translation3d(o.second_view_step_m, 0, 0);
+    SensorModel second(sensor, o.seed ^ (0x2b0e11u + static_cast<std::uint32_t>(index)));
+    s.second_view = second.Apply(m.Draw(quads, s.world_from_second_camera), 0.0);
+  }
 
   // Labels, left to right.
   std::vector<std::size_t> order;

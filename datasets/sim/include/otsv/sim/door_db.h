@@ -52,6 +52,9 @@ struct DoorDbOptions {
   int texture_px = 256;
   // Webcam noise (grey levels, Gaussian).
   double noise_sigma = 2.0;
+  // > 0: DoorDbGenerator::Generate also renders a second view with the camera this far to
+  // its right (the open-door test of Sec. 5.7 compares two views); WriteDoorDb ignores it.
+  double second_view_step_m = 0.0;
   // Replace a database already in the output folder.
   bool overwrite = false;
   std::ostream* progress = nullptr;  // "[i/N]" lines; null for none
@@ -74,6 +77,9 @@ struct DoorDbSample {
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d world_from_floor = Eigen::Isometry3d::Identity();
   bool reflective_floor = false;
+  // With DoorDbOptions::second_view_step_m > 0: the same scene from the camera moved right.
+  cv::Mat second_view;  // CV_8UC3 BGR, its own sensor noise
+  Eigen::Isometry3d world_from_second_camera = Eigen::Isometry3d::Identity();
 };
 
 // Generates database images; holds one offscreen renderer and the texture palette.

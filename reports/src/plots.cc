@@ -8,11 +8,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/reports/html_report.h"
 
 extern char** environ;
@@ -117,16 +116,7 @@ EvalKind DetectKind(const ReportInput& input) {
 }
 
 PlotResult ReadFigureManifest(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read the figure manifest");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, std::string("not JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "the figure manifest");
   if (!j.is_object() || !j.contains("figures") || !j["figures"].is_array()) {
     throw InputError(path, "missing field 'figures' (an array)");
   }

@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
 
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/eval/output.h"
 
 namespace otsv::reports {
@@ -68,14 +68,7 @@ std::string_view ToString(Verdict v) {
 }
 
 Baselines ReadBaselines(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open baselines");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for "1e999"
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "baselines");
   if (!j.is_object() || !j.contains("results") || !j["results"].is_object()) {
     throw InputError(path, "results: missing or not an object");
   }

@@ -116,7 +116,21 @@ TEST(FeatureSelectorTest, MaskedSelectionEqualsTheWholeImagesCandidatesInsideThe
       ASSERT_NE(it, expected.end()) << box << ": " << f.pt << " is not a whole-image candidate";
       EXPECT_NEAR(f.min_eigenvalue, it->second, 1e-4 * it->second) << box << " at " << f.pt;
     }
+    // The rectangle form selects the same features, in the same order, with no mask.
+    const auto in_rect = SelectFeaturesInRect(img, o, {}, box);
+    ASSERT_EQ(in_rect.size(), masked.size()) << box;
+    for (std::size_t i = 0; i < masked.size(); ++i) {
+      EXPECT_EQ(in_rect[i].pt, masked[i].pt) << box;
+      EXPECT_EQ(in_rect[i].min_eigenvalue, masked[i].min_eigenvalue) << box;
+    }
   }
+  // A rectangle reaching out of the image is clipped to it; one wholly outside selects none.
+  cv::Mat left(img.size(), CV_8UC1, cv::Scalar(0));
+  left(cv::Rect(0, 20, 40, 100)).setTo(255);
+  const auto clipped = SelectFeaturesInRect(img, o, {}, cv::Rect(-30, 20, 70, 100));
+  EXPECT_EQ(clipped.size(), SelectFeatures(img, o, {}, left).size());
+  EXPECT_FALSE(clipped.empty());
+  EXPECT_TRUE(SelectFeaturesInRect(img, o, {}, cv::Rect(300, 10, 20, 20)).empty());
   // An empty mask selects nothing.
   EXPECT_TRUE(SelectFeatures(img, o, {}, cv::Mat::zeros(img.size(), CV_8UC1)).empty());
 }

@@ -66,15 +66,16 @@ bool SelectorOptions::Check(std::string* error) const {
   return true;
 }
 
-std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorOptions& options,
-                                            const std::vector<cv::Point2f>& existing,
-                                            const cv::Mat& mask) {
-  CV_Assert(gray.type() == CV_8UC1);
-  CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == gray.size()));
-  // Candidates lie inside the border and, with a mask, inside its bounding box.
+namespace {
+
+// Candidates inside `area` (the image, a rectangle, or a mask's bounding box) and, with a
+// mask, where it is non-zero.
+std::vector<SelectedFeature> SelectInArea(const cv::Mat& gray, const SelectorOptions& options,
+                                          const std::vector<cv::Point2f>& existing, const cv::Rect& area,
+                                          const cv::Mat& mask) {
+  // Candidates lie inside the border and inside the area.
   const int b = std::max(options.border_px, options.window_size / 2);
   const cv::Rect image(0, 0, gray.cols, gray.rows);
-  const cv::Rect area = mask.empty() ? image : cv::boundingRect(mask);
   const cv::Rect inner = area & cv::Rect(b, b, gray.cols - 2 * b, gray.rows - 2 * b);
   if (inner.width <= 0 || inner.height <= 0) return {};
   // Ours, for speed: G is computed only over `inner` plus a margin, not the whole image (a
@@ -131,6 +132,23 @@ std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorO
     selected.push_back({p, static_cast<float>(c.eig / kOpenCvEigenScale)});
   }
   return selected;
+}
+
+}  // namespace
+
+std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorOptions& options,
+                                            const std::vector<cv::Point2f>& existing,
+                                            const cv::Mat& mask) {
+  CV_Assert(gray.type() == CV_8UC1);
+  CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == gray.size()));
+  const cv::Rect area = mask.empty() ? cv::Rect(0, 0, gray.cols, gray.rows) : cv::boundingRect(mask);
+  return SelectInArea(gray, options, existing, area, mask);
+}
+
+std::vector<SelectedFeature> SelectFeaturesInRect(const cv::Mat& gray, const SelectorOptions& options,
+                                                  const std::vector<cv::Point2f>& existing, const cv::Rect& area) {
+  CV_Assert(gray.type() == CV_8UC1);
+  return SelectInArea(gray, options, existing, area & cv::Rect(0, 0, gray.cols, gray.rows), cv::Mat());
 }
 
 }  // namespace otsv::klt

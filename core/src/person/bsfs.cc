@@ -50,13 +50,6 @@ double Quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
-cv::Mat BoxMask(const cv::Size& size, const cv::Rect2d& box) {
-  cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
-  const cv::Rect r = cv::Rect(box) & cv::Rect(0, 0, size.width, size.height);
-  if (r.area() > 0) mask(r).setTo(255);
-  return mask;
-}
-
 void ToGray(const cv::Mat& in, cv::Mat* out, const char* which) {
   if (in.empty()) throw InputError(std::string("bsfs: the ") + which + " image is empty");
   if (in.type() == CV_8UC1) {
@@ -120,10 +113,10 @@ void BsfsTracker::MatchStereo(std::vector<Feature>* features) {
 }
 
 std::vector<BsfsTracker::Feature> BsfsTracker::SelectAndMatch(const klt::SelectorOptions& selector,
-                                                              const cv::Mat& mask,
+                                                              const cv::Rect& area,
                                                               const std::vector<cv::Point2f>& existing) {
   std::vector<Feature> out;
-  for (const klt::SelectedFeature& s : klt::SelectFeatures(gray_left_, selector, existing, mask)) {
+  for (const klt::SelectedFeature& s : klt::SelectFeaturesInRect(gray_left_, selector, existing, area)) {
     out.push_back({s.pt, 0.0f});
   }
   MatchStereo(&out);
@@ -208,7 +201,7 @@ void BsfsTracker::ApplyFace() {
   if (mode_ != Mode::kTracking && body_box_->area() > 0) {
     // Initialisation from the face (Sec. 4.3): the body below it gives the person's
     // disparity; when enough of its features agree on it, tracking starts from them.
-    const std::vector<Feature> body = SelectAndMatch(options_.top_up_selector, BoxMask(gray_left_.size(), *body_box_), {});
+    const std::vector<Feature> body = SelectAndMatch(options_.top_up_selector, cv::Rect(*body_box_), {});
     if (static_cast<int>(body.size()) < options_.track_min_features) return;
     const double d = MedianDisparity(body);
     const double eps = options_.segmentation.EpsilonD(d);
@@ -326,7 +319,7 @@ cv::Rect2d BsfsTracker::RedetectedBox(const std::vector<Feature>& person) const 
 }
 
 void BsfsTracker::ResetDetection() {
-  detection_ = SelectAndMatch(options_.detection_selector, cv::Mat(), {});
+  detection_ = SelectAndMatch(options_.detection_selector, cv::Rect(0, 0, gray_left_.cols, gray_left_.rows), {});
   detection_origin_.clear();
   for (const Feature& f : detection_) detection_origin_.emplace_back(f.pt.x, f.pt.y, f.d);
   detection_age_ = 0;
@@ -419,8 +412,6 @@ void BsfsTracker::TrackStep() {
     const cv::Rect2d reach(extent.x - r, extent.y - r, extent.width + 2 * r, extent.height + 2 * r);
     const cv::Rect2d inner = box & reach & cv::Rect2d(0, 0, gray_left_.cols, gray_left_.rows);
     if (inner.area() >= 1) {
-      cv::Mat mask = cv::Mat::zeros(gray_left_.size(), CV_8UC1);
-      mask(cv::Rect(inner)).setTo(255);
       std::vector<cv::Point2f> existing;
       for (const Feature& f : person_) existing.push_back(f.pt);
       std::size_t limit = static_cast<std::size_t>(options_.max_person_features);
@@ -428,7 +419,7 @@ void BsfsTracker::TrackStep() {
         limit = std::min(limit, person_.size() + static_cast<std::size_t>(
                                                      std::ceil(options_.top_up_max_share * person_.size())));
       }
-      for (const Feature& f : SelectAndMatch(options_.top_up_selector, mask, existing)) {
+      for (const Feature& f : SelectAndMatch(options_.top_up_selector, cv::Rect(inner), existing)) {
         if (person_.size() >= limit) break;
         if (stereo_input_ && std::abs(f.d - *person_d_) > 0.5 * eps) continue;
         person_.push_back(f);
@@ -497,7 +488,7 @@ BsfsFrame BsfsTracker::InitializeMono(const cv::Mat& gray, const cv::Rect2d& box
 void BsfsTracker::InitializeFrom(const cv::Rect2d& box) {
   klt::SelectorOptions sel = options_.top_up_selector;
   sel.max_features = options_.max_person_features;
-  std::vector<Feature> feats = SelectAndMatch(sel, BoxMask(gray_left_.size(), box), {});
+  std::vector<Feature> feats = SelectAndMatch(sel, cv::Rect(box), {});
   if (feats.empty()) {
     mode_ = Mode::kDetection;
     return;

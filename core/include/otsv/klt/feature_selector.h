@@ -46,4 +46,9 @@ std::vector<SelectedFeature> SelectFeatures(const cv::Mat& gray, const SelectorO
                                             const std::vector<cv::Point2f>& existing = {},
                                             const cv::Mat& mask = cv::Mat());
 
+// The same with a rectangular mask: only pixels inside `area` (clipped to the image) are
+// selected, and no mask image is built (BSFS selects inside the person's box every frame).
+std::vector<SelectedFeature> SelectFeaturesInRect(const cv::Mat& gray, const SelectorOptions& options,
+                                                  const std::vector<cv::Point2f>& existing, const cv::Rect& area);
+
 }  // namespace otsv::klt

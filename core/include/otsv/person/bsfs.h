@@ -160,7 +160,8 @@ class BsfsTracker {
   };
   void Prepare(const cv::Mat& left, const cv::Mat* right);
   void MatchStereo(std::vector<Feature>* features);
-  std::vector<Feature> SelectAndMatch(const klt::SelectorOptions& selector, const cv::Mat& mask,
+  // Features in `area` (clipped to the image), matched into the right image.
+  std::vector<Feature> SelectAndMatch(const klt::SelectorOptions& selector, const cv::Rect& area,
                                       const std::vector<cv::Point2f>& existing);
   // Tracks features from the previous left image to this one and matches them into the
   // right one; survivors (when given) gets the input index of each feature kept.

@@ -322,6 +322,10 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
   }
   setup.image_size = Load(*all_items.front(), ds, false, o.max_width_px).image.size();
 
+  // examples/ holds this run's drawings only (not those of an earlier run into --out).
+  fs::remove_all(out_dir / "examples");
+  fs::create_directories(out_dir / "examples");
+
   // This run's block of the images.
   const std::size_t begin = o.shard.BlockBegin(all_items.size()), end = o.shard.BlockEnd(all_items.size());
   std::vector<ImageResult> results(end - begin);
@@ -425,17 +429,15 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     if (res.draft) {
       const ExampleDraft& d = *res.draft;
       const std::string file = "examples/" + setup.example_method + "_" + item.image_path.stem().string() + ".png";
+      const std::pair<const char*, bool> categories[] = {
+          {"false_positive", d.fp > 0}, {"missed", d.missed > 0}, {"hit", d.tp > 0 && d.fp == 0 && d.missed == 0}};
       bool drawn = false;
-      for (const char* category : {"false_positive", "missed", "hit"}) {
-        const bool in = std::string(category) == "false_positive" ? d.fp > 0
-                        : std::string(category) == "missed"       ? d.missed > 0
-                                                                  : d.tp > 0 && d.fp == 0 && d.missed == 0;
+      for (const auto& [category, in] : categories) {
         if (!in || per_category[category] >= door_parts::kExamplesPerCategory) continue;
         ++per_category[category];
         parts.examples.push_back({file, item.image_path.filename().string(), category, d.tp, d.fp, d.missed});
         if (!drawn) {
           const bool uncal = setup.example_method == "ddmcmc_uncalibrated";
-          fs::create_directories(out_dir / "examples");
           image::WriteImage(out_dir / file, DrawExample(Load(item, ds, calibrated && !uncal, o.max_width_px), d));
           drawn = true;
         }

@@ -429,6 +429,7 @@ void MergeDoorShards(const std::vector<std::filesystem::path>& shard_dirs, const
     all.Append(std::move(p));
   }
   EnsureOutputDir(out_dir);
+  fs::remove_all(out_dir / "examples");
   setup.config.erase("shard");
   setup.config.erase("command");
   setup.config["merged_shards"] = shard_dirs.size();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <optional>
 #include <set>
 
@@ -23,9 +24,26 @@ namespace {
 
 // The config keys that may differ between the shards of one run.
 nlohmann::json Comparable(nlohmann::json config) {
-  for (const char* key : {"shard", "command", "jobs"}) config.erase(key);
+  for (const char* key : {"shard", "command", "jobs", "machine"}) config.erase(key);
   return config;
 }
+
+// The merged summary's config.machine: the machines the shards ran on (their timing is
+// what the merge reports), each once, in shard order; "" when none says.
+std::string ShardMachines(const std::vector<fs::path>& ordered) {
+  std::vector<std::string> machines;
+  for (const fs::path& dir : ordered) {
+    const std::string m = ReadSummary(dir / "summary.json").config.value("machine", "");
+    if (!m.empty() && std::find(machines.begin(), machines.end(), m) == machines.end()) machines.push_back(m);
+  }
+  std::string out;
+  for (const std::string& m : machines) out += (out.empty() ? "" : "; ") + m;
+  return out;
+}
+
+// Routes the shards to their eval's merge; returns what was merged.
+std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::json& reference, int count,
+                        const fs::path& out_dir);
 
 }  // namespace
 
@@ -112,6 +130,22 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
     }
     ordered[static_cast<std::size_t>(shard.index)] = dir;
   }
+  const std::string merged = MergeByEval(ordered, reference, count, out_dir);
+  const std::string machines = ShardMachines(ordered);
+  Summary summary = ReadSummary(out_dir / "summary.json");
+  if (machines.empty()) {
+    summary.config.erase("machine");
+  } else {
+    summary.config["machine"] = machines;
+  }
+  WriteSummary(out_dir, summary);
+  return merged;
+}
+
+namespace {
+
+std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::json& reference, int count,
+                        const fs::path& out_dir) {
   if (fs::exists(ordered.front() / "door_shard_state.json")) {
     MergeDoorShards(ordered, out_dir);
     return fmt::format("merged {} eval doors shards into {}", count, out_dir.string());
@@ -139,5 +173,7 @@ std::string MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path&
   throw InputError(ordered.front() / "summary.json",
                    "not a shard of eval pathfollow --sim or --grief, eval doors, eval person --sim or bench klt");
 }
+
+}  // namespace
 
 }  // namespace otsv::eval

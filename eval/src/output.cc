@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <sys/utsname.h>
+
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
@@ -99,9 +102,33 @@ void SetCommandLine(int argc, const char* const* argv) {
 
 const std::string& CommandLine() { return CommandLineStorage(); }
 
+std::string MachineDescription() {
+  std::vector<std::string> parts;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const std::size_t colon = line.find(':');
+    if (colon == std::string::npos) break;
+    std::string model = line.substr(colon + 1);
+    const std::size_t begin = model.find_first_not_of(" \t");
+    if (begin != std::string::npos) parts.push_back(model.substr(begin));
+    break;
+  }
+  if (const unsigned n = std::thread::hardware_concurrency(); n > 0) parts.push_back(fmt::format("{} logical CPUs", n));
+  utsname u{};
+  if (uname(&u) == 0) parts.push_back(fmt::format("{} {}", u.sysname, u.release));
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
 void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary) {
   nlohmann::json j = summary.ToJson();
   if (!CommandLine().empty() && !j["config"].contains("command")) j["config"]["command"] = CommandLine();
+  if (!j["config"].contains("machine")) {
+    static const std::string machine = MachineDescription();
+    if (!machine.empty()) j["config"]["machine"] = machine;
+  }
   WriteFileAtomic(out_dir / "summary.json", j.dump(2) + "\n");
 }
 

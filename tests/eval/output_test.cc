@@ -1,5 +1,6 @@
 #include "otsv/eval/output.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "otsv/base/error.h"
@@ -88,6 +90,7 @@ TEST_F(OutputTest, SummaryRoundTrip) {
   summary.config["window"] = 7;
   summary.config["name"] = "klt";
   summary.config["nested"] = {{"levels", 3}};
+  summary.config["machine"] = "the test's machine";  // given: kept as it is
   WriteSummary(dir_, summary);
   ASSERT_TRUE(fs::exists(dir_ / "summary.json"));
   const Summary back = ReadSummary(dir_ / "summary.json");
@@ -95,6 +98,17 @@ TEST_F(OutputTest, SummaryRoundTrip) {
   EXPECT_EQ(back.timing, summary.timing);
   EXPECT_EQ(back.config, summary.config);
   EXPECT_EQ(back.ToJson(), summary.ToJson());
+}
+
+TEST_F(OutputTest, SummaryNamesTheMachineItRanOn) {
+  WriteSummary(dir_, Summary{});
+  const Summary back = ReadSummary(dir_ / "summary.json");
+  ASSERT_TRUE(back.config.contains("machine"));
+  const std::string machine = back.config["machine"].get<std::string>();
+  EXPECT_EQ(machine, MachineDescription());
+  EXPECT_NE(machine.find(fmt::format("{} logical CPUs", std::thread::hardware_concurrency())), std::string::npos)
+      << machine;
+  EXPECT_NE(machine.find("Linux"), std::string::npos) << machine;
 }
 
 TEST_F(OutputTest, EmptySummaryRoundTrip) {

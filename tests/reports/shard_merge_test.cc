@@ -75,6 +75,17 @@ TEST_F(ShardMergeTest, KltBenchShardsMergeToOneRun) {
   ExpectSameFiles(dir_ / "one", dir_ / "merged", {"conditions.csv", "images.csv"});
   EXPECT_FALSE(fs::exists(dir_ / "merged" / "shard_tallies.json"));
   EXPECT_FALSE(ReadSummary(dir_ / "merged" / "summary.json").config.contains("shard"));
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").config.value("machine", ""), MachineDescription());
+
+  // Shards run on other machines merge; the merged summary names each machine once, in shard
+  // order (its timing is theirs). shards[1] is shard 1/3.
+  Summary elsewhere = ReadSummary(shards[1] / "summary.json");
+  elsewhere.config["machine"] = "a cluster node";
+  WriteSummary(shards[1], elsewhere);
+  MergeShards(shards, dir_ / "merged2");
+  EXPECT_EQ(ReadSummary(dir_ / "merged2" / "summary.json").config.value("machine", ""),
+            "a cluster node; " + MachineDescription());
+  ExpectSameFiles(dir_ / "one", dir_ / "merged2", {"conditions.csv", "images.csv"});
 
   // A missing shard, or one given twice, is an error naming the folder.
   const std::string missing = testing::InputErrorOf([&] { MergeShards({shards[0], shards[1]}, dir_ / "bad"); });

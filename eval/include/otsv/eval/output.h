@@ -53,7 +53,13 @@ void EnsureOutputDir(const std::filesystem::path& out_dir);
 void SetCommandLine(int argc, const char* const* argv);
 const std::string& CommandLine();
 
-// Writes out_dir/summary.json atomically (adding config.command, see SetCommandLine).
+// The machine this process runs on, for the report's speed table: "<CPU model>, <n> logical
+// CPUs, <kernel name> <release>" from /proc/cpuinfo and uname(2) (parts it cannot read are
+// left out). Timings are only comparable on the same machine.
+std::string MachineDescription();
+
+// Writes out_dir/summary.json atomically, adding config.command (see SetCommandLine) and
+// config.machine (MachineDescription) where the summary has none.
 void WriteSummary(const std::filesystem::path& out_dir, const Summary& summary);
 
 // Reads a summary.json back; throws InputError naming the file and the missing field.

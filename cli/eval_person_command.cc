@@ -1,6 +1,6 @@
 // otsv eval person: BSFS stereo person following (Ch. 4, issue 6).
-//   otsv eval person --seq DIR --out OUT            open loop on a stereo sequence with truth
-//   otsv eval person --otb DIR --out OUT            OTB mono sequences and stored results
+//   otsv eval person --seq DIR --out OUT [--jobs N] [--shard K/N]   open loop on a stereo sequence with truth
+//   otsv eval person --otb DIR --out OUT [--jobs N] [--shard K/N]   OTB mono sequences and stored results
 //   otsv eval person --sim person_follow --trials 10 --seed S --out DIR [--jobs N]   closed loop
 
 #include <algorithm>
@@ -39,7 +39,6 @@ std::vector<std::string> SplitList(const std::string& text) {
 int RunPerson(const PersonArgs& a) {
   const int modes = !a.seq_dir.empty() + !a.otb_dir.empty() + !a.scenario.empty();
   if (modes != 1) throw UsageError("eval person: give exactly one of --seq DIR, --otb DIR and --sim person_follow");
-  if (!a.shard.empty() && a.scenario.empty()) throw UsageError("--shard: only with --sim");
   std::ostream* progress = a.quiet ? nullptr : &std::cerr;
   eval::PersonEvalResult r;
   std::string error;
@@ -47,6 +46,7 @@ int RunPerson(const PersonArgs& a) {
     eval::PersonOtbOptions o;
     o.baselines = SplitList(a.baselines);
     o.jobs = a.sim.jobs;
+    if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
     o.progress = progress;
     if (!o.Check(&error)) throw UsageError(error);
     r = eval::RunPersonOtbEval(a.otb_dir, o, a.out_dir);
@@ -59,6 +59,8 @@ int RunPerson(const PersonArgs& a) {
       eval::PersonSeqOptions o;
       o.bsfs = bsfs;
       o.baselines = SplitList(a.baselines);
+      o.jobs = a.sim.jobs;
+      if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
       o.progress = progress;
       if (!o.Check(&error)) throw UsageError(error);
       r = eval::RunPersonSeqEval(a.seq_dir, o, a.out_dir);
@@ -99,10 +101,13 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--walkers", a->sim.other_walkers, "--sim: other people walking around")->capture_default_str();
   cmd->add_option("--follow-distance", a->sim.criterion.follow_distance_m, "--sim: success needs the person within this, m")
       ->capture_default_str();
-  cmd->add_option("--jobs", a->sim.jobs, "--sim: trials, --otb: sequences in parallel (results do not depend on it)")
+  cmd->add_option("--jobs", a->sim.jobs,
+                  "--sim: trials, --seq: trackers, --otb: trackers on sequences in parallel (results do not depend "
+                  "on it; measured speeds do)")
       ->capture_default_str();
   cmd->add_option("--shard", a->shard,
-                  "--sim: K/N, only the K-th of N parts of the trials (round-robin); combine with otsv eval merge")
+                  "K/N: only the K-th of N parts (round-robin) of the trials (--sim), the trackers (--seq) or the "
+                  "trackers on sequences (--otb); combine with otsv eval merge")
       ->type_name("K/N");
   cmd->add_option("--cascade", a->cascade, "Haar face cascade (Debian opencv-data)")->capture_default_str();
   cmd->add_option("--baselines", a->baselines, "--seq, --otb: comma-separated OpenCV trackers (empty: none)")

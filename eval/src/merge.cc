@@ -158,6 +158,11 @@ std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::js
     MergeDoorCorridorShards(ordered, out_dir);
     return fmt::format("merged {} eval doors --sim shards into {}", count, out_dir.string());
   }
+  if (reference.value("mode", "") == "seq" || reference.value("mode", "") == "otb") {
+    MergePersonTrackerShards(ordered, out_dir);
+    return fmt::format("merged {} eval person --{} shards into {}", count, reference.value("mode", ""),
+                       out_dir.string());
+  }
   if (reference.value("mode", "") == "sim" && reference.value("scenario", "") == "person_follow") {
     MergePersonSimShards(ordered, out_dir);
     return fmt::format("merged {} eval person --sim shards into {}", count, out_dir.string());
@@ -171,7 +176,7 @@ std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::js
     return fmt::format("merged {} bench klt shards into {}", count, out_dir.string());
   }
   throw InputError(ordered.front() / "summary.json",
-                   "not a shard of eval pathfollow --sim or --grief, eval doors, eval person --sim or bench klt");
+                   "not a shard of eval pathfollow --sim or --grief, eval doors, eval person or bench klt");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/datasets/otb_sequence.h"
+#include "otsv/eval/csv_reader.h"
 #include "otsv/eval/parallel.h"
 #include "otsv/eval/tracking_metrics.h"
 #include "otsv/image/image_io.h"
@@ -64,7 +66,8 @@ std::optional<cv::Rect2d> BoxOf(const person::BsfsFrame& f) {
   return f.track.box;
 }
 
-// Scores every run against the truth, adds rows to the tables and metrics to `metrics`.
+// Scores every run against the truth, adds rows to the tables and metrics to `metrics` (its
+// frame rate goes into trackers.csv only: it is a timing, not an outcome).
 void ScoreRuns(const std::string& sequence, const std::vector<cv::Rect2d>& truth, const std::vector<TrackerRun>& runs,
                CsvTable* trackers, CsvTable* frames, nlohmann::json* metrics) {
   for (const TrackerRun& r : runs) {
@@ -77,7 +80,6 @@ void ScoreRuns(const std::string& sequence, const std::vector<cv::Rect2d>& truth
     (*metrics)["success_auc_" + key] = s.success_auc;
     (*metrics)["frames_until_lost_" + key] = s.frames_until_lost;
     (*metrics)["mean_centre_error_px_" + key] = s.mean_centre_error_px;
-    (*metrics)["fps_" + key] = fps;
     trackers->AddRow({sequence, key, std::to_string(s.frames_scored), FormatNumber(s.precision_20px),
                       FormatNumber(s.precision_50px), FormatNumber(s.success_auc), std::to_string(s.frames_until_lost),
                       FormatNumber(s.mean_centre_error_px), FormatNumber(fps), r.seconds > 0 ? "measured" : "reported"});
@@ -106,15 +108,90 @@ std::size_t CameraIndex(const io::LoggedRun& run, const std::string& name) {
 
 std::string Brief(const CsvTable& t) { return fmt::format("{} tracker rows", t.num_rows()); }
 
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// One tracker on one sequence, scored: the unit of --jobs and --shard of --seq and --otb.
+struct ScoredPart {
+  std::string sequence, tracker;  // tracker: the key in the tables (lower case)
+  CsvTable trackers = TrackersTable();
+  CsvTable frames = FramesTable();
+  nlohmann::json metrics = nlohmann::json::object();
+  double seconds = 0;  // measured update time; 0: stored results
+  std::size_t frame_count = 0;
+};
+
+ScoredPart Score(const std::string& sequence, const std::vector<cv::Rect2d>& truth, const TrackerRun& run) {
+  ScoredPart part{sequence, Lower(run.name), TrackersTable(), FramesTable(), nlohmann::json::object(), run.seconds,
+                  run.boxes.size()};
+  ScoreRuns(sequence, truth, {run}, &part.trackers, &part.frames, &part.metrics);
+  return part;
+}
+
+// Sets every key of `from` in `into`, objects key by key (the metrics of a sequence's
+// trackers into the sequence's).
+void Union(const nlohmann::json& from, nlohmann::json* into) {
+  for (const auto& [key, v] : from.items()) {
+    if (v.is_object() && into->contains(key) && (*into)[key].is_object()) {
+      Union(v, &(*into)[key]);
+    } else {
+      (*into)[key] = v;
+    }
+  }
+}
+
+// The parts (already in the run's order: sequences by name, each sequence's trackers in
+// config.trackers order) into trackers.csv and frames.csv.
+void WriteTrackerTables(const std::vector<ScoredPart>& parts, const fs::path& out_dir, CsvTable* trackers) {
+  CsvTable frames = FramesTable();
+  for (const ScoredPart& p : parts) {
+    trackers->Append(p.trackers);
+    frames.Append(p.frames);
+  }
+  EnsureOutputDir(out_dir);
+  trackers->Write(out_dir / "trackers.csv");
+  frames.Write(out_dir / "frames.csv");
+}
+
+// Runs `task` for each owned index on `jobs` threads; throws the first failure (in index order).
+template <typename Task>
+void RunOrThrow(std::size_t n, int jobs, Progress* progress, Task&& task) {
+  const std::vector<std::string> failures = RunTasks(n, jobs, task, progress);
+  for (const std::string& f : failures) {
+    if (!f.empty()) throw InputError(f);
+  }
+}
+
+bool CheckJobs(int jobs, std::string* error) {
+  if (jobs >= 1) return true;
+  if (error) *error = "--jobs must be >= 1";
+  return false;
+}
+
 }  // namespace
 
-bool PersonSeqOptions::Check(std::string* error) const { return bsfs.Check(error) && CheckBaselines(baselines, error); }
+bool PersonSeqOptions::Check(std::string* error) const {
+  return CheckJobs(jobs, error) && bsfs.Check(error) && CheckBaselines(baselines, error);
+}
 bool PersonOtbOptions::Check(std::string* error) const {
-  if (jobs < 1) {
-    if (error) *error = "--jobs must be >= 1";
-    return false;
-  }
-  return bsfs.Check(error) && CheckBaselines(baselines, error);
+  return CheckJobs(jobs, error) && bsfs.Check(error) && CheckBaselines(baselines, error);
+}
+
+std::vector<std::string> PersonSeqOptions::Trackers() const {
+  std::vector<std::string> names = {"bsfs"};
+  if (bsfs_auto) names.push_back("bsfs_auto");
+  names.insert(names.end(), baselines.begin(), baselines.end());
+  return names;
+}
+
+std::vector<std::string> PersonOtbOptions::Trackers() const {
+  std::vector<std::string> names;
+  for (const std::string& r : references) names.push_back(Lower(r));
+  names.push_back("bsfs_mono");
+  names.insert(names.end(), baselines.begin(), baselines.end());
+  return names;
 }
 
 std::string PersonEvalResult::BriefReport() const {
@@ -168,49 +245,59 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
   left.erase(left.begin(), left.begin() + static_cast<std::ptrdiff_t>(start));
   right.erase(right.begin(), right.begin() + static_cast<std::ptrdiff_t>(start));
 
-  std::vector<TrackerRun> runs;
-  {
-    // BSFS from the first box; only Process() is timed (stereo frames per second).
-    TrackerRun r{"bsfs", {}, 0, 0};
-    person::BsfsTracker bsfs(o.bsfs);
-    r.boxes.push_back(BoxOf(bsfs.Initialize(left[0], right[0], truth[0])));
-    for (std::size_t k = 1; k < left.size(); ++k) {
+  // Each tracker on its own (--jobs at once; --shard: every N-th of them), all from the
+  // same images.
+  const std::vector<std::string> names = o.Trackers();
+  std::vector<std::size_t> mine;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (o.shard.OwnsRoundRobin(i)) mine.push_back(i);
+  }
+  const std::string seq_name =
+      seq_dir.filename().empty() ? seq_dir.parent_path().filename().string() : seq_dir.filename().string();
+  std::vector<ScoredPart> parts(mine.size());
+  Progress prog("eval person: trackers", mine.size(), o.progress);
+  RunOrThrow(mine.size(), o.jobs, &prog, [&](std::size_t j) {
+    const std::string& name = names[mine[j]];
+    TrackerRun r{name, {}, 0, 0};
+    if (name == "bsfs") {
+      // BSFS from the first box; only Process() is timed (stereo frames per second).
+      person::BsfsTracker bsfs(o.bsfs);
+      r.boxes.push_back(BoxOf(bsfs.Initialize(left[0], right[0], truth[0])));
+      for (std::size_t k = 1; k < left.size(); ++k) {
+        const auto t0 = Clock::now();
+        const person::BsfsFrame f = bsfs.Process(left[k], right[k]);
+        r.seconds += Seconds(t0);
+        r.boxes.push_back(BoxOf(f));
+      }
+      r.seconds *= static_cast<double>(left.size()) / std::max<double>(1, static_cast<double>(left.size() - 1));
+    } else if (name == "bsfs_auto") {
+      person::BsfsTracker bsfs(o.bsfs);
       const auto t0 = Clock::now();
-      const person::BsfsFrame f = bsfs.Process(left[k], right[k]);
-      r.seconds += Seconds(t0);
-      r.boxes.push_back(BoxOf(f));
+      for (std::size_t k = 0; k < left.size(); ++k) r.boxes.push_back(BoxOf(bsfs.Process(left[k], right[k])));
+      r.seconds = Seconds(t0);
+    } else {
+      r = RunBaseline(name, left, truth[0]);
     }
-    r.seconds *= static_cast<double>(left.size()) / std::max<double>(1, static_cast<double>(left.size() - 1));
-    runs.push_back(std::move(r));
-  }
-  if (o.bsfs_auto) {
-    TrackerRun r{"bsfs_auto", {}, 0, 0};
-    person::BsfsTracker bsfs(o.bsfs);
-    const auto t0 = Clock::now();
-    for (std::size_t k = 0; k < left.size(); ++k) r.boxes.push_back(BoxOf(bsfs.Process(left[k], right[k])));
-    r.seconds = Seconds(t0);
-    runs.push_back(std::move(r));
-  }
-  Progress prog("eval person: baselines", o.baselines.size(), o.progress);
-  for (const std::string& name : o.baselines) {
-    runs.push_back(RunBaseline(name, left, truth[0]));
-    prog.Tick();
-  }
+    parts[j] = Score(seq_name, truth, r);
+  });
 
-  EnsureOutputDir(out_dir);
   PersonEvalResult result;
   result.table = TrackersTable();
-  CsvTable frames = FramesTable();
-  const std::string seq_name = seq_dir.filename().empty() ? seq_dir.parent_path().filename().string() : seq_dir.filename().string();
-  ScoreRuns(seq_name, truth, runs, &result.table, &frames, &result.summary.metrics);
+  const std::string size = fmt::format("{}x{}", left[0].cols, left[0].rows);
+  for (const ScoredPart& p : parts) {
+    Union(p.metrics, &result.summary.metrics);
+    const double fps = static_cast<double>(p.frame_count) / p.seconds;
+    result.summary.timing["fps_" + p.tracker] = fps;
+    if (p.tracker == "bsfs") result.summary.timing["fps_bsfs_" + size] = fps;
+  }
   result.summary.metrics["frames"] = truth.size();
   result.summary.metrics["first_frame"] = start;
-  const std::string size = fmt::format("{}x{}", left[0].cols, left[0].rows);
-  result.summary.timing["fps_bsfs_" + size] = result.summary.metrics["fps_bsfs"];
-  for (const TrackerRun& r : runs) result.summary.timing["fps_" + r.name] = result.summary.metrics["fps_" + r.name];
   result.summary.timing["wall_s"] = Seconds(wall0);
   result.summary.config = {{"mode", "seq"},
                            {"seq", seq_dir.string()},
+                           {"sequences", {seq_name}},
+                           {"trackers", names},
+                           {"jobs", o.jobs},
                            {"baselines", o.baselines},
                            {"bsfs_auto", o.bsfs_auto},
                            {"init", "first ground-truth box (OTB one-pass evaluation)"},
@@ -219,8 +306,8 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
                            {"epsilon_d_px", o.bsfs.segmentation.epsilon_d_px},
                            {"use_face", o.bsfs.use_face},
                            {"top_up", o.bsfs.top_up}};
-  result.table.Write(out_dir / "trackers.csv");
-  frames.Write(out_dir / "frames.csv");
+  if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
+  WriteTrackerTables(parts, out_dir, &result.table);
   WriteSummary(out_dir, result.summary);
   return result;
 }
@@ -238,25 +325,66 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
   std::sort(seq_dirs.begin(), seq_dirs.end());
   if (seq_dirs.empty()) throw InputError(otb_dir, "holds no OTB sequence (a folder with groundtruth_rect.txt)");
 
-  // Each sequence on its own (--jobs at once), then put together in name order.
-  struct SequenceResult {
-    CsvTable table = TrackersTable();
-    CsvTable frames = FramesTable();
-    std::string name;
-    nlohmann::json metrics;
-    double bsfs_s = 0;
-    std::size_t bsfs_frames = 0;
+  // The run's items: per sequence (by name) the stored results it has, BSFS and the
+  // baselines. --shard keeps every N-th item; --jobs runs them at once.
+  struct Item {
+    std::size_t sequence;
+    std::string tracker;  // as given ("STRUCK", "bsfs_mono", "kcf")
+    bool stored;
   };
-  std::vector<SequenceResult> parts(seq_dirs.size());
-  Progress prog("eval person --otb", seq_dirs.size(), o.progress);
-  const std::vector<std::string> failures = RunTasks(seq_dirs.size(), o.jobs, [&](std::size_t i) {
-    const fs::path& dir = seq_dirs[i];
-    SequenceResult& part = parts[i];
-    const datasets::OtbSequence seq = datasets::ReadOtbSequence(dir);
+  std::vector<Item> items;
+  std::vector<std::string> seq_names;
+  for (std::size_t s = 0; s < seq_dirs.size(); ++s) {
+    seq_names.push_back(seq_dirs[s].filename().string());
+    for (const std::string& ref : o.references) {
+      if (fs::exists(otb_dir / "reference_results" / (ref + "_OPE_" + seq_names[s] + ".json"))) {
+        items.push_back({s, ref, true});
+      }
+    }
+    items.push_back({s, "bsfs_mono", false});
+    for (const std::string& name : o.baselines) items.push_back({s, name, false});
+  }
+  std::vector<std::size_t> mine;
+  std::vector<char> needed(seq_dirs.size(), 0);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!o.shard.OwnsRoundRobin(i)) continue;
+    mine.push_back(i);
+    needed[items[i].sequence] = 1;
+  }
+
+  // The sequences these items need, read once.
+  struct Loaded {
+    datasets::OtbSequence seq;
     std::vector<cv::Mat> bgr;
-    for (const fs::path& f : seq.frames) bgr.push_back(image::ReadImage(f, image::ColorMode::kBgr));
-    std::vector<TrackerRun> runs;
-    {
+  };
+  std::vector<Loaded> loaded(seq_dirs.size());
+  RunOrThrow(seq_dirs.size(), o.jobs, nullptr, [&](std::size_t s) {
+    if (!needed[s]) return;
+    loaded[s].seq = datasets::ReadOtbSequence(seq_dirs[s]);
+    for (const fs::path& f : loaded[s].seq.frames) loaded[s].bgr.push_back(image::ReadImage(f, image::ColorMode::kBgr));
+  });
+
+  std::vector<ScoredPart> parts(mine.size());
+  Progress prog("eval person --otb", mine.size(), o.progress);
+  RunOrThrow(mine.size(), o.jobs, &prog, [&](std::size_t j) {
+    const Item& item = items[mine[j]];
+    const datasets::OtbSequence& seq = loaded[item.sequence].seq;
+    const std::vector<cv::Mat>& bgr = loaded[item.sequence].bgr;
+    if (item.stored) {
+      const fs::path file = otb_dir / "reference_results" / (item.tracker + "_OPE_" + seq.name + ".json");
+      const datasets::OtbTrackerResult stored = datasets::ReadOtbResultJson(file);
+      if (stored.end_frame > static_cast<int>(seq.frames.size()) || stored.start_frame < 1) {
+        throw InputError(file, fmt::format("frames {}..{} outside the sequence's 1..{}", stored.start_frame,
+                                           stored.end_frame, seq.frames.size()));
+      }
+      TrackerRun r{item.tracker, std::vector<std::optional<cv::Rect2d>>(seq.frames.size()), 0, stored.fps};
+      for (std::size_t k = 0; k < stored.boxes.size(); ++k) r.boxes[static_cast<std::size_t>(stored.start_frame - 1) + k] = stored.boxes[k];
+      // Scored over the frames the stored run covers, as the OTB toolkit does.
+      std::vector<cv::Rect2d> truth(seq.ground_truth.begin() + (stored.start_frame - 1),
+                                    seq.ground_truth.begin() + stored.end_frame);
+      r.boxes.assign(r.boxes.begin() + (stored.start_frame - 1), r.boxes.begin() + stored.end_frame);
+      parts[j] = Score(seq.name, truth, r);
+    } else if (item.tracker == "bsfs_mono") {
       TrackerRun r{"bsfs_mono", {}, 0, 0};
       person::BsfsTracker bsfs(o.bsfs);
       cv::Mat gray;
@@ -268,57 +396,107 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
         r.boxes.push_back(BoxOf(bsfs.ProcessMono(gray)));
       }
       r.seconds = Seconds(t0);
-      part.bsfs_s += r.seconds;
-      part.bsfs_frames += bgr.size();
-      runs.push_back(std::move(r));
+      parts[j] = Score(seq.name, seq.ground_truth, r);
+    } else {
+      parts[j] = Score(seq.name, seq.ground_truth, RunBaseline(item.tracker, bgr, seq.ground_truth[0]));
     }
-    for (const std::string& name : o.baselines) runs.push_back(RunBaseline(name, bgr, seq.ground_truth[0]));
-    for (const std::string& ref : o.references) {
-      const fs::path file = otb_dir / "reference_results" / (ref + "_OPE_" + seq.name + ".json");
-      if (!fs::exists(file)) continue;
-      const datasets::OtbTrackerResult stored = datasets::ReadOtbResultJson(file);
-      if (stored.end_frame > static_cast<int>(seq.frames.size()) || stored.start_frame < 1) {
-        throw InputError(file, fmt::format("frames {}..{} outside the sequence's 1..{}", stored.start_frame,
-                                           stored.end_frame, seq.frames.size()));
-      }
-      TrackerRun r{ref, std::vector<std::optional<cv::Rect2d>>(seq.frames.size()), 0, stored.fps};
-      for (std::size_t k = 0; k < stored.boxes.size(); ++k) r.boxes[static_cast<std::size_t>(stored.start_frame - 1) + k] = stored.boxes[k];
-      // Scored over the frames the stored run covers, as the OTB toolkit does.
-      std::vector<cv::Rect2d> truth(seq.ground_truth.begin() + (stored.start_frame - 1),
-                                    seq.ground_truth.begin() + stored.end_frame);
-      r.boxes.assign(r.boxes.begin() + (stored.start_frame - 1), r.boxes.begin() + stored.end_frame);
-      ScoreRuns(seq.name, truth, {r}, &part.table, &part.frames, &part.metrics);
-    }
-    ScoreRuns(seq.name, seq.ground_truth, runs, &part.table, &part.frames, &part.metrics);
-    part.metrics["frames"] = seq.frames.size();
-    part.name = seq.name;
-  }, &prog);
-  for (std::size_t i = 0; i < failures.size(); ++i) {
-    if (!failures[i].empty()) throw InputError(failures[i]);  // the first failing sequence, by name
-  }
+    parts[j].metrics["frames"] = seq.frames.size();
+  });
+
   PersonEvalResult result;
   result.table = TrackersTable();
-  CsvTable frames = FramesTable();
   double bsfs_s = 0;
   std::size_t bsfs_frames = 0;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    result.table.Append(parts[i].table);
-    frames.Append(parts[i].frames);
-    result.summary.metrics[parts[i].name] = parts[i].metrics;
-    bsfs_s += parts[i].bsfs_s;
-    bsfs_frames += parts[i].bsfs_frames;
+  for (const ScoredPart& p : parts) {
+    Union(p.metrics, &result.summary.metrics[p.sequence]);
+    if (p.tracker == "bsfs_mono") {
+      bsfs_s += p.seconds;
+      bsfs_frames += p.frame_count;
+    }
   }
   result.summary.timing["fps_bsfs_mono"] = bsfs_s > 0 ? static_cast<double>(bsfs_frames) / bsfs_s : 0.0;
+  result.summary.timing["bsfs_mono_seconds"] = bsfs_s;
+  result.summary.timing["bsfs_mono_frames"] = bsfs_frames;
   result.summary.timing["wall_s"] = Seconds(wall0);
   result.summary.config = {{"mode", "otb"},
                            {"otb", otb_dir.string()},
+                           {"sequences", seq_names},
+                           {"trackers", o.Trackers()},
                            {"jobs", o.jobs},
                            {"baselines", o.baselines},
                            {"references", o.references},
                            {"bsfs", "tracking mode on one camera (motion only), from the first box"}};
-  EnsureOutputDir(out_dir);
-  result.table.Write(out_dir / "trackers.csv");
-  frames.Write(out_dir / "frames.csv");
+  if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
+  WriteTrackerTables(parts, out_dir, &result.table);
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+PersonEvalResult MergePersonTrackerShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  if (shard_dirs.empty()) throw InputError("eval merge: no eval person shards");
+  const Summary first = ReadSummary(shard_dirs.front() / "summary.json");
+  const nlohmann::json& config = first.config;
+  if (!config.contains("sequences") || !config["sequences"].is_array() || !config.contains("trackers") ||
+      !config["trackers"].is_array()) {
+    throw InputError(shard_dirs.front() / "summary.json", "config.sequences or config.trackers missing");
+  }
+  const auto sequences = config["sequences"].get<std::vector<std::string>>();
+  const auto trackers = config["trackers"].get<std::vector<std::string>>();
+  const bool otb = config.value("mode", "") == "otb";
+  // Every shard's rows by (sequence, tracker); each pair from one shard only.
+  std::map<std::pair<std::string, std::string>, ScoredPart> by_key;
+  std::map<std::pair<std::string, std::string>, fs::path> owner;
+  PersonEvalResult result;
+  double wall_s = 0, bsfs_s = 0;
+  std::size_t bsfs_frames = 0;
+  for (const fs::path& dir : shard_dirs) {
+    for (const auto& [file, tracker_column] : {std::pair<const char*, std::size_t>{"trackers.csv", 1}, {"frames.csv", 2}}) {
+      const CsvData csv = ReadCsvFile(dir / file);
+      const std::vector<std::string> header =
+          std::string(file) == "trackers.csv" ? TrackersTable().header() : FramesTable().header();
+      if (csv.header != header) throw InputError(dir / file, "header: not the one eval person writes");
+      for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        const auto key = std::make_pair(csv.rows[r].at(0), csv.rows[r].at(tracker_column));
+        if (std::find(sequences.begin(), sequences.end(), key.first) == sequences.end() ||
+            std::find(trackers.begin(), trackers.end(), key.second) == trackers.end()) {
+          throw InputError(dir / file, r + 2, "sequence or tracker not in the run's config");
+        }
+        const auto [it, fresh] = owner.emplace(key, dir);
+        if (!fresh && it->second != dir) {
+          throw InputError(dir / file, r + 2,
+                           fmt::format("{} on {} is in {} too", key.second, key.first, it->second.string()));
+        }
+        ScoredPart& part = by_key[key];
+        (std::string(file) == "trackers.csv" ? part.trackers : part.frames).AddRow(csv.rows[r]);
+      }
+    }
+    const Summary s = ReadSummary(dir / "summary.json");
+    Union(s.metrics, &result.summary.metrics);
+    for (const auto& [key, v] : s.timing.items()) {
+      if (key.rfind("fps_", 0) == 0 && !otb) result.summary.timing[key] = v;
+    }
+    wall_s += s.timing.value("wall_s", 0.0);
+    bsfs_s += s.timing.value("bsfs_mono_seconds", 0.0);
+    bsfs_frames += s.timing.value("bsfs_mono_frames", std::size_t{0});
+  }
+  std::vector<ScoredPart> parts;
+  for (const std::string& seq : sequences) {
+    for (const std::string& t : trackers) {
+      if (auto it = by_key.find({seq, t}); it != by_key.end()) parts.push_back(std::move(it->second));
+    }
+  }
+  if (otb) {
+    result.summary.timing["fps_bsfs_mono"] = bsfs_s > 0 ? static_cast<double>(bsfs_frames) / bsfs_s : 0.0;
+    result.summary.timing["bsfs_mono_seconds"] = bsfs_s;
+    result.summary.timing["bsfs_mono_frames"] = bsfs_frames;
+  }
+  result.summary.timing["wall_s_sum_over_shards"] = wall_s;
+  result.summary.config = config;
+  result.summary.config.erase("shard");
+  result.summary.config.erase("command");
+  result.summary.config["merged_shards"] = shard_dirs.size();
+  result.table = TrackersTable();
+  WriteTrackerTables(parts, out_dir, &result.table);
   WriteSummary(out_dir, result.summary);
   return result;
 }

@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "otsv/eval/shard.h"
 #include "otsv/image/image_io.h"
 #include "otsv/sim/person_sequence.h"
 #include "test_util.h"
@@ -92,15 +93,24 @@ TEST_F(PersonEvalTest, StoredOtbResultsReproduceTheReadmeFigures) {
   EXPECT_NEAR(c["success_auc_muster"].get<double>(), 0.619, 0.0005);
   EXPECT_TRUE(c.contains("precision_20px_bsfs_mono"));
 
-  // Both sequences at once: the same boxes and scores (BSFS's measured frame rate aside).
+  // Both sequences at once: the same boxes and scores (the measured frame rates are timing).
   o.jobs = 2;
   const PersonEvalResult r2 = RunPersonOtbEval(*root / "person" / "otb", o, dir_ / "otb2");
-  auto without_fps = [](nlohmann::json m) {
-    for (auto& [seq, v] : m.items()) v.erase("fps_bsfs_mono");
-    return m;
-  };
-  EXPECT_EQ(without_fps(r2.summary.metrics), without_fps(r.summary.metrics));
+  EXPECT_EQ(r2.summary.metrics, r.summary.metrics);
   EXPECT_EQ(testing::ReadAll(dir_ / "otb2" / "frames.csv"), testing::ReadAll(dir_ / "otb" / "frames.csv"));
+
+  // In three shards (the trackers on the sequences, round-robin), merged in the wrong order.
+  o.jobs = 1;
+  std::vector<std::filesystem::path> shards;
+  for (int k : {1, 2, 0}) {
+    o.shard = {k, 3};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    RunPersonOtbEval(*root / "person" / "otb", o, shards.back());
+  }
+  MergeShards(shards, dir_ / "merged");
+  EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").metrics, r.summary.metrics);
+  EXPECT_EQ(testing::ReadAll(dir_ / "merged" / "frames.csv"), testing::ReadAll(dir_ / "otb" / "frames.csv"));
+  EXPECT_GT(ReadSummary(dir_ / "merged" / "summary.json").timing.value("fps_bsfs_mono", 0.0), 0.0);
 }
 
 }  // namespace

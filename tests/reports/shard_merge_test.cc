@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -15,6 +16,7 @@
 #include "otsv/eval/person.h"
 #include "otsv/eval/shard.h"
 #include "otsv/sim/door_db.h"
+#include "otsv/sim/person_sequence.h"
 #include "test_util.h"
 
 namespace otsv::eval {
@@ -151,6 +153,57 @@ TEST_F(ShardMergeTest, PersonSimShardsAndJobsGiveOneRunsResults) {
   EXPECT_NE(MergeShards(shards, dir_ / "merged").find("person"), std::string::npos);
   ExpectSameFiles(dir_ / "jobs2", dir_ / "merged", {"trials.csv", "trial_00.csv", "trial_01.csv", "trial_02.csv"});
   EXPECT_EQ(ReadSummary(dir_ / "merged" / "summary.json").metrics.value("trials", 0), 3);
+}
+
+// trackers.csv but its measured frame rate.
+CsvData WithoutFps(const fs::path& file) {
+  CsvData csv = ReadCsvFile(file);
+  const auto fps = std::find(csv.header.begin(), csv.header.end(), "fps") - csv.header.begin();
+  for (auto* row : {&csv.header}) row->erase(row->begin() + fps);
+  for (auto& row : csv.rows) row.erase(row.begin() + fps);
+  return csv;
+}
+
+// The trackers of eval person --seq as items: two threads, and three shards (one tracker
+// each) merged in the wrong order, give the same boxes, scores and metrics.
+TEST_F(ShardMergeTest, PersonSeqShardsAndJobsGiveOneRunsResults) {
+  sim::PersonSequenceOptions so;
+  so.frames = 12;
+  so.width_px = 160;
+  so.height_px = 120;
+  sim::WritePersonSequence(so, dir_ / "seq");
+  PersonSeqOptions o;
+  o.baselines = {"camshift", "kcf"};
+  o.bsfs_auto = false;
+  o.jobs = 2;
+  RunPersonSeqEval(dir_ / "seq", o, dir_ / "jobs2");
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {2, 0, 1}) {
+    o.shard = {k, 3};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    RunPersonSeqEval(dir_ / "seq", o, shards.back());
+    EXPECT_EQ(ReadCsvFile(shards.back() / "trackers.csv").rows.size(), 1u) << shards.back();
+  }
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("person --seq"), std::string::npos);
+  ExpectSameFiles(dir_ / "jobs2", dir_ / "merged", {"frames.csv"});
+  const CsvData a = WithoutFps(dir_ / "jobs2" / "trackers.csv"), b = WithoutFps(dir_ / "merged" / "trackers.csv");
+  EXPECT_EQ(a.header, b.header);
+  EXPECT_EQ(a.rows, b.rows);
+  ASSERT_EQ(b.rows.size(), 3u);
+  EXPECT_EQ(b.rows[0][1], "bsfs");
+  EXPECT_EQ(b.rows[2][1], "kcf");
+  const Summary merged = ReadSummary(dir_ / "merged" / "summary.json");
+  for (const char* t : {"fps_bsfs", "fps_bsfs_160x120", "fps_camshift", "fps_kcf"}) {
+    EXPECT_TRUE(merged.timing.contains(t)) << t;
+  }
+  // The same tracker from two shards is an error naming the file.
+  fs::copy(shards[1], dir_ / "again", fs::copy_options::recursive);
+  Summary again = ReadSummary(dir_ / "again" / "summary.json");
+  again.config["shard"] = "2/3";
+  WriteSummary(dir_ / "again", again);
+  const std::string twice = testing::InputErrorOf([&] { MergeShards({shards[0], shards[1], dir_ / "again"}, dir_ / "bad"); });
+  EXPECT_NE(twice.find("trackers.csv"), std::string::npos) << twice;
 }
 
 TEST_F(ShardMergeTest, DoorCorridorShardsAndJobsGiveOneRunsResults) {

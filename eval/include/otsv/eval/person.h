@@ -33,8 +33,12 @@ struct PersonSeqOptions {
   std::vector<std::string> baselines = PersonBaselineNames();
   // Also run BSFS without the first box: it finds the person itself (face, motion).
   bool bsfs_auto = true;
+  int jobs = 1;  // trackers in parallel; the results do not depend on it (their measured speed does)
+  Shard shard;   // only the trackers i with i % N == K - 1 (of Trackers()); then eval merge
   std::ostream* progress = nullptr;
   bool Check(std::string* error) const;
+  // The run's trackers in table order: bsfs, bsfs_auto (when on), the baselines.
+  std::vector<std::string> Trackers() const;
 };
 
 struct PersonOtbOptions {
@@ -54,9 +58,14 @@ struct PersonOtbOptions {
   }();
   std::vector<std::string> baselines = PersonBaselineNames();
   std::vector<std::string> references = {"STRUCK", "MEEM", "MUSTer"};
-  int jobs = 1;  // sequences in parallel; the results do not depend on it
+  // Items (a tracker on a sequence: the stored results a sequence has, BSFS, the baselines)
+  // in parallel; the results do not depend on it (the measured speeds do).
+  int jobs = 1;
+  Shard shard;  // only the items i with i % N == K - 1 (round-robin); then eval merge
   std::ostream* progress = nullptr;
   bool Check(std::string* error) const;
+  // A sequence's trackers in table order (lower case): references, bsfs_mono, baselines.
+  std::vector<std::string> Trackers() const;
 };
 
 struct PersonSimOptions {
@@ -91,7 +100,8 @@ struct PersonEvalResult {
 };
 
 // Writes trackers.csv (one row per tracker), frames.csv (per frame and tracker) and
-// summary.json into out_dir. Throws InputError for a bad sequence (a missing right frame,
+// summary.json into out_dir. A tracker's frame rate is in trackers.csv and the timing, not in
+// the metrics (it depends on the machine and on --jobs). A shard writes its trackers' rows. Throws InputError for a bad sequence (a missing right frame,
 // left and right images of different sizes, person.csv with fewer lines than frames).
 PersonEvalResult RunPersonSeqEval(const std::filesystem::path& seq_dir, const PersonSeqOptions& options,
                                   const std::filesystem::path& out_dir);
@@ -99,6 +109,12 @@ PersonEvalResult RunPersonSeqEval(const std::filesystem::path& seq_dir, const Pe
 // `otb_dir` holds sequence folders and reference_results/ (a data root's person/otb).
 PersonEvalResult RunPersonOtbEval(const std::filesystem::path& otb_dir, const PersonOtbOptions& options,
                                   const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of eval person --seq or --otb shards: the rows of trackers.csv and
+// frames.csv in one run's order (config.sequences, config.trackers) and the metrics' union;
+// timing is the shards'. Throws InputError naming a file with a tracker given twice.
+PersonEvalResult MergePersonTrackerShards(const std::vector<std::filesystem::path>& shard_dirs,
+                                          const std::filesystem::path& out_dir);
 
 // Writes trials.csv, trial_NN.csv and summary.json. A shard writes its own trials only.
 PersonEvalResult RunPersonSimEval(const PersonSimOptions& options, const std::filesystem::path& out_dir);

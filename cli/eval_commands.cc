@@ -65,6 +65,8 @@ int RunPathfollow(const PathfollowArgs& args) {
     o.replay = args.sim.replay;
     o.rate_hz = args.corridor_rate_hz;
     o.variants = ParseVariants(args.variants);
+    o.jobs = args.sim.jobs;
+    if (!args.shard.empty()) o.shard = ParseShardOption(args.shard);
     o.progress = args.quiet ? nullptr : &std::cerr;
     std::string error;
     if (!o.Check(&error)) throw UsageError(error);

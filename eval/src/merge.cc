@@ -14,6 +14,7 @@
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/pathfollow_corridor.h"
 #include "otsv/eval/pathfollow_grief.h"
 #include "otsv/eval/person.h"
 #include "otsv/eval/shard.h"
@@ -153,6 +154,10 @@ std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::js
   if (fs::exists(ordered.front() / "grief_shard_state.json")) {
     MergeGriefShards(ordered, out_dir);
     return fmt::format("merged {} eval pathfollow --grief shards into {}", count, out_dir.string());
+  }
+  if (reference.contains("corridor") && reference.contains("items")) {
+    MergeCorridorTransitionShards(ordered, out_dir);
+    return fmt::format("merged {} eval pathfollow --corridor shards into {}", count, out_dir.string());
   }
   if (reference.value("eval", "") == "doors_corridor") {
     MergeDoorCorridorShards(ordered, out_dir);

@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <ostream>
 #include <sstream>
 
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
 #include "otsv/datasets/vpr_corridor.h"
+#include "otsv/eval/csv_reader.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/image/image_io.h"
 
 namespace otsv::eval {
@@ -39,6 +42,15 @@ Pose2 StraightOdometry(int frame, double rate_hz, double speed_mps) {
   return Pose2{frame * speed_mps / rate_hz, 0.0, 0.0};
 }
 
+CsvTable CorridorTransitionsTable() {
+  return CsvTable({"variant", "min_progress", "segment", "milestone_ref_frame", "truth_query_frames",
+                   "transition_query_frame", "offset_frames", "within_truth", "taught_features"});
+}
+CsvTable CorridorDecisionsTable() {
+  return CsvTable({"variant", "min_progress", "query_frame", "segment", "state", "reason", "features", "delta",
+                   "heading_right_rad"});
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -55,6 +67,7 @@ bool CorridorTransitionOptions::Check(std::string* error) const {
   };
   if (!(rate_hz > 0) || !(speed_mps > 0)) return fail("corridor: rate and speed must be > 0");
   if (variants.empty()) return fail("corridor: no variant to replay");
+  if (jobs < 1) return fail("--jobs must be >= 1");
   for (double g : min_progress_gates) {
     if (!(g >= 0 && g <= replay.max_progress)) return fail("corridor: min_progress gates must be 0..max_progress");
   }
@@ -103,22 +116,41 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
   }
   const io::TeachDatabase db = TeachFromFrames(ref, o.teach, o.rate_hz, o.speed_mps, dir.string());
 
-  CorridorTransitionResult result;
-  result.transitions = CsvTable({"variant", "min_progress", "segment", "milestone_ref_frame", "truth_query_frames",
-                                 "transition_query_frame", "offset_frames", "within_truth",
-                                 "taught_features"});
-  result.decisions = CsvTable({"variant", "min_progress", "query_frame", "segment", "state", "reason", "features",
-                               "delta", "heading_right_rad"});
+  // The run's items: each variant with each gate. --shard keeps every N-th; --jobs replays
+  // them at once (each its own Replayer on the shared teach database and images).
+  struct Item {
+    pathfollow::Variant variant;
+    double gate;
+  };
+  std::vector<Item> items;
+  nlohmann::json item_keys = nlohmann::json::array();
   std::vector<double> gates = {o.replay.min_progress};
   gates.insert(gates.end(), o.min_progress_gates.begin(), o.min_progress_gates.end());
-  Progress progress("pathfollow corridor", o.variants.size() * gates.size(), o.progress);
-  double step_us_sum = 0;
-  std::size_t steps = 0;
   for (pathfollow::Variant variant : o.variants) {
     for (double gate : gates) {
+      items.push_back({variant, gate});
+      item_keys.push_back({std::string(ToString(variant)), FormatNumber(gate)});
+    }
+  }
+  std::vector<std::size_t> mine;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (o.shard.OwnsRoundRobin(i)) mine.push_back(i);
+  }
+  struct Part {
+    CsvTable transitions = CorridorTransitionsTable();
+    CsvTable decisions = CorridorDecisionsTable();
+    nlohmann::json metrics = nlohmann::json::object();
+    double step_us = 0;
+    std::size_t steps = 0;
+  };
+  std::vector<Part> parts(mine.size());
+  Progress progress("pathfollow corridor", mine.size(), o.progress);
+  const std::vector<std::string> failures = RunTasks(mine.size(), o.jobs, [&](std::size_t j) {
+      const Item& item = items[mine[j]];
+      Part& part = parts[j];
       pathfollow::ReplayOptions r = o.replay;
-      r.variant = variant;
-      r.min_progress = gate;
+      r.variant = item.variant;
+      r.min_progress = item.gate;
       // Open loop, a stop would not stop the recorded drive: the replay would fall behind
       // it for good. Stops for feature loss are therefore off (the loss test never fires;
       // one feature suffices), and the replay keeps going by whatever it still tracks.
@@ -127,14 +159,14 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<pathfollow::ReplayDecision> steps_decided;
       const std::vector<int> entered = ReplayTransitions(db, query, r, o.rate_hz, o.speed_mps, &steps_decided);
-      step_us_sum += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      steps += query.size();
+      part.step_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      part.steps = query.size();
+      const std::string variant(ToString(item.variant)), gate = FormatNumber(item.gate);
       for (std::size_t i = 0; i < steps_decided.size(); ++i) {
         const pathfollow::ReplayDecision& d = steps_decided[i];
-        result.decisions.AddRow({std::string(ToString(variant)), FormatNumber(gate), std::to_string(i),
-                                 std::to_string(d.segment), std::string(ToString(d.state)), d.reason,
-                                 std::to_string(d.features), FormatNumber(d.delta),
-                                 FormatNumber(d.heading_right_rad)});
+        part.decisions.AddRow({variant, gate, std::to_string(i), std::to_string(d.segment),
+                               std::string(ToString(d.state)), d.reason, std::to_string(d.features),
+                               FormatNumber(d.delta), FormatNumber(d.heading_right_rad)});
       }
       std::vector<double> abs_offsets;
       int found = 0, within = 0;
@@ -151,21 +183,22 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
         const int at = entered[k];
         const bool hit = at >= 0 && std::find(truth.begin(), truth.end(), at) != truth.end();
         std::string truth_text;
-        for (int q : truth) truth_text += (truth_text.empty() ? "" : " ") + std::to_string(q);
-        result.transitions.AddRow({std::string(ToString(variant)), FormatNumber(gate), std::to_string(k),
-                                   std::to_string(milestone), truth_text, std::to_string(at),
-                                   at >= 0 ? std::to_string(at - milestone) : "", hit ? "1" : "0",
-                                   std::to_string(db.segments[k - 1].features.size())});
+        for (int q : truth) {
+          if (!truth_text.empty()) truth_text += ' ';
+          truth_text += std::to_string(q);
+        }
+        part.transitions.AddRow({variant, gate, std::to_string(k), std::to_string(milestone), truth_text,
+                                 std::to_string(at), at >= 0 ? std::to_string(at - milestone) : "", hit ? "1" : "0",
+                                 std::to_string(db.segments[k - 1].features.size())});
         if (at >= 0) {
           ++found;
           abs_offsets.push_back(std::abs(at - milestone));
         }
         within += hit;
       }
-      const std::string key = fmt::format("{}_gate{}", ToString(variant), FormatNumber(gate));
       double mean = 0, max = 0;
-      for (double a : abs_offsets) mean += a, max = std::max(max, a);
-      result.summary.metrics[key] = {
+      for (double v : abs_offsets) mean += v, max = std::max(max, v);
+      part.metrics[fmt::format("{}_gate{}", variant, gate)] = {
           {"transitions_expected", transitions},
           {"transitions_found", found},
           {"within_truth", within},
@@ -173,10 +206,25 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
           {"mean_abs_offset_frames", abs_offsets.empty() ? std::nan("") : mean / abs_offsets.size()},
           {"median_abs_offset_frames", Median(abs_offsets)},
           {"max_abs_offset_frames", abs_offsets.empty() ? std::nan("") : max}};
-      progress.Tick();
-    }
+  }, &progress);
+  for (std::size_t j = 0; j < failures.size(); ++j) {
+    if (!failures[j].empty()) throw InputError(fmt::format("corridor: {}", failures[j]));
+  }
+
+  CorridorTransitionResult result;
+  result.transitions = CorridorTransitionsTable();
+  result.decisions = CorridorDecisionsTable();
+  double step_us_sum = 0;
+  std::size_t steps = 0;
+  for (const Part& p : parts) {
+    result.transitions.Append(p.transitions);
+    result.decisions.Append(p.decisions);
+    for (const auto& [key, m] : p.metrics.items()) result.summary.metrics[key] = m;
+    step_us_sum += p.step_us;
+    steps += p.steps;
   }
   result.summary.timing["us_per_replay_step"] = steps ? step_us_sum / steps : 0.0;
+  result.summary.timing["replay_steps"] = steps;
   result.summary.config = {{"corridor", dir.string()},
                            {"ref_frames", ref.size()},
                            {"query_frames", query.size()},
@@ -184,7 +232,71 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
                            {"assumed_rate_hz", o.rate_hz},
                            {"assumed_speed_mps", o.speed_mps},
                            {"segment_s", o.teach.segment_s},
-                           {"max_progress", o.replay.max_progress}};
+                           {"max_progress", o.replay.max_progress},
+                           {"items", item_keys},
+                           {"jobs", o.jobs}};
+  if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
+  result.transitions.Write(out_dir / "transitions.csv");
+  result.decisions.Write(out_dir / "decisions.csv");
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+CorridorTransitionResult MergeCorridorTransitionShards(const std::vector<fs::path>& shard_dirs,
+                                                       const fs::path& out_dir) {
+  if (shard_dirs.empty()) throw InputError("eval merge: no eval pathfollow --corridor shards");
+  const Summary first = ReadSummary(shard_dirs.front() / "summary.json");
+  if (!first.config.contains("items") || !first.config["items"].is_array()) {
+    throw InputError(shard_dirs.front() / "summary.json", "config.items missing: not eval pathfollow --corridor");
+  }
+  const auto items = first.config["items"].get<std::vector<std::pair<std::string, std::string>>>();
+  // Each shard's rows by (variant, gate); each item from one shard only.
+  std::map<std::pair<std::string, std::string>, std::pair<CsvTable, CsvTable>> rows;
+  std::map<std::pair<std::string, std::string>, fs::path> owner;
+  CorridorTransitionResult result;
+  double step_us_sum = 0, wall_s = 0;
+  std::size_t steps = 0;
+  for (const fs::path& dir : shard_dirs) {
+    for (const bool transitions : {true, false}) {
+      const fs::path file = dir / (transitions ? "transitions.csv" : "decisions.csv");
+      const CsvData csv = ReadCsvFile(file);
+      const CsvTable empty = transitions ? CorridorTransitionsTable() : CorridorDecisionsTable();
+      if (csv.header != empty.header()) throw InputError(file, "header: not the one eval pathfollow --corridor writes");
+      for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        const auto key = std::make_pair(csv.rows[r].at(0), csv.rows[r].at(1));
+        if (std::find(items.begin(), items.end(), key) == items.end()) {
+          throw InputError(file, r + 2, "variant and min_progress not in the run's config.items");
+        }
+        const auto [it, fresh] = owner.emplace(key, dir);
+        if (!fresh && it->second != dir) {
+          throw InputError(file, r + 2, fmt::format("{} at {} is in {} too", key.first, key.second, it->second.string()));
+        }
+        auto [at, added] = rows.try_emplace(key, CorridorTransitionsTable(), CorridorDecisionsTable());
+        (transitions ? at->second.first : at->second.second).AddRow(csv.rows[r]);
+      }
+    }
+    const Summary s = ReadSummary(dir / "summary.json");
+    for (const auto& [key, m] : s.metrics.items()) result.summary.metrics[key] = m;
+    const std::size_t n = s.timing.value("replay_steps", std::size_t{0});
+    step_us_sum += s.timing.value("us_per_replay_step", 0.0) * static_cast<double>(n);
+    steps += n;
+    wall_s += s.timing.value("wall_s", 0.0);
+  }
+  result.transitions = CorridorTransitionsTable();
+  result.decisions = CorridorDecisionsTable();
+  for (const auto& key : items) {
+    if (auto it = rows.find(key); it != rows.end()) {
+      result.transitions.Append(it->second.first);
+      result.decisions.Append(it->second.second);
+    }
+  }
+  result.summary.timing["us_per_replay_step"] = steps ? step_us_sum / static_cast<double>(steps) : 0.0;
+  result.summary.timing["replay_steps"] = steps;
+  result.summary.config = first.config;
+  result.summary.config.erase("shard");
+  result.summary.config.erase("command");
+  result.summary.config["merged_shards"] = shard_dirs.size();
+  EnsureOutputDir(out_dir);
   result.transitions.Write(out_dir / "transitions.csv");
   result.decisions.Write(out_dir / "decisions.csv");
   WriteSummary(out_dir, result.summary);

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "otsv/eval/shard.h"
 #include "otsv/sim/scenario.h"
 #include "otsv/sim/session.h"
 #include "test_util.h"
@@ -78,6 +79,25 @@ TEST(PathfollowCorridorTest, CorridorDrivenTwice) {
   // Measured 6 of 10 within the truth's +-2 frames (README; the others 3 to 5 frames early).
   EXPECT_GE(m["within_truth"].get<int>(), 5);
   EXPECT_LE(m["max_abs_offset_frames"].get<double>(), 6.0);
+
+  // The four items (two variants, two gates) on two threads, and in three shards merged in
+  // the wrong order: the same files and metrics.
+  o.jobs = 2;
+  RunCorridorTransitionEval(o, out / "jobs2");
+  o.jobs = 1;
+  std::vector<std::filesystem::path> shards;
+  for (int k : {2, 0, 1}) {
+    o.shard = {k, 3};
+    shards.push_back(out / ("shard" + std::to_string(k)));
+    RunCorridorTransitionEval(o, shards.back());
+  }
+  EXPECT_THAT(MergeShards(shards, out / "merged"), ::testing::HasSubstr("--corridor"));
+  for (const char* f : {"transitions.csv", "decisions.csv"}) {
+    EXPECT_EQ(testing::ReadAll(out / "jobs2" / f), testing::ReadAll(out / f)) << f;
+    EXPECT_EQ(testing::ReadAll(out / "merged" / f), testing::ReadAll(out / f)) << f;
+  }
+  EXPECT_EQ(ReadSummary(out / "jobs2" / "summary.json").metrics, r.summary.metrics);
+  EXPECT_EQ(ReadSummary(out / "merged" / "summary.json").metrics, r.summary.metrics);
   std::filesystem::remove_all(out);
 }
 

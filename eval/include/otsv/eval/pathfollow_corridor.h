@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 #include "otsv/pathfollow/replay.h"
 #include "otsv/pathfollow/teach.h"
 
@@ -42,6 +43,10 @@ struct CorridorTransitionOptions {
                                                pathfollow::Variant::kVisionOnly};
   // Each variant runs once per gate: the replay's own min_progress, and these.
   std::vector<double> min_progress_gates = {0.25};
+  // The items (each variant with each gate) replayed in parallel; the results do not depend
+  // on it (the measured step time does).
+  int jobs = 1;
+  Shard shard;  // only the items i with i % N == K - 1 (round-robin); then eval merge
   std::ostream* progress = nullptr;
 
   bool Check(std::string* error) const;
@@ -55,9 +60,15 @@ struct CorridorTransitionResult {
 };
 
 // Writes transitions.csv, decisions.csv and summary.json (last) into out_dir. Throws InputError for a
-// path without the corridor or a bad image, std::invalid_argument when !options.Check().
+// path without the corridor or a bad image, std::invalid_argument when !options.Check(). A
+// shard teaches as one run does and replays its own items.
 CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptions& options,
                                                    const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of --shard K/N folders: the rows in one run's order (config.items), the
+// metrics of every item; the step time averaged over the shards' steps.
+CorridorTransitionResult MergeCorridorTransitionShards(const std::vector<std::filesystem::path>& shard_dirs,
+                                                       const std::filesystem::path& out_dir);
 
 // The transitions of one open-loop replay: for segment k >= 1, the replay frame at which
 // the replayer entered it (-1 when it never did). Frames are 8-bit grey; odometry moves

@@ -80,6 +80,10 @@ void AddBenchKlt(CLI::App* bench, CommandTable* table) {
   klt->add_option("--timing-frames", o.timing_frames, "Repeats of the per-frame timing loop")
       ->capture_default_str();
   klt->add_option("--seed", o.seed, "Seed of the random warps")->capture_default_str();
+  klt->add_option("--jobs", o.jobs,
+                  "Source images tracked in parallel (results do not depend on it); the timing loop runs alone "
+                  "after them")
+      ->capture_default_str();
   klt->add_option("--shard", args->shard,
                   "K/N: only the K-th of N contiguous blocks of the images; combine with otsv eval merge")
       ->type_name("K/N");

@@ -56,13 +56,15 @@ struct EvalDoorsArgs {
 
 // --open: the post-plane test of Sec. 5.7 on two views of generated door images (Fig. 5.28).
 int RunEvalOpenDoors(const EvalDoorsArgs& a) {
-  if (!a.db.empty() || !a.sim.empty() || !a.shard.empty()) {
-    throw UsageError("eval doors --open: generates its own two-view images; not with --db, --sim or --shard");
+  if (!a.db.empty() || !a.sim.empty()) {
+    throw UsageError("eval doors --open: generates its own two-view images; not with --db or --sim");
   }
   eval::OpenDoorEvalOptions o;
   o.images = a.options.sim_n;
   o.seed = a.options.sim_seed;
   o.step_m = a.open_step_m;
+  o.jobs = a.jobs;
+  if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
   o.progress = a.quiet ? nullptr : &std::cerr;
   std::string error;
   if (!o.Check(&error)) throw UsageError(error);

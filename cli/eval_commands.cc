@@ -74,13 +74,11 @@ int RunPathfollow(const PathfollowArgs& args) {
     std::cout << r.BriefReport() << "wrote " << args.out_dir << "/transitions.csv and summary.json\n";
     return 0;
   }
-  if (!args.shard.empty() && args.scenario.empty() && args.grief_dir.empty()) {
-    throw UsageError("--shard: only with --sim or --grief");
-  }
   if (!args.grief_dir.empty()) {
     eval::GriefTurnOptions o;
     o.grief_path = args.grief_dir;
     o.jobs = args.sim.jobs;
+    if (!args.shard.empty()) o.shard = ParseShardOption(args.shard);
     o.max_pairs_per_set = args.grief_max_pairs;
     try {
       o.methods = eval::ParseGriefMethods(args.grief_methods);
@@ -114,7 +112,13 @@ int RunPathfollow(const PathfollowArgs& args) {
     if (!o.Check(&error)) throw UsageError(error);
     result = eval::RunPathfollowSim(o, args.out_dir);
   } else {
-    result = eval::EvaluatePathfollowRuns(args.runs_dir, args.out_dir);
+    eval::PathfollowRunsOptions o;
+    o.jobs = args.sim.jobs;
+    if (!args.shard.empty()) o.shard = ParseShardOption(args.shard);
+    o.progress = args.quiet ? nullptr : &std::cerr;
+    std::string error;
+    if (!o.Check(&error)) throw UsageError(error);
+    result = eval::EvaluatePathfollowRuns(args.runs_dir, args.out_dir, o);
   }
   std::cout << result.BriefReport() << "wrote " << args.out_dir << "/table_3_1.csv and summary.json\n";
   return 0;
@@ -171,7 +175,10 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--klt-gain-model", args->klt_gain_model,
                  "KLT lighting model of teach and replay: dissertation (Sec. 3.2), none (the original KLT), mean_std")
       ->capture_default_str();
-  pf->add_option("--jobs", args->sim.jobs, "Trials in parallel (results do not depend on it)")->capture_default_str();
+  pf->add_option("--jobs", args->sim.jobs,
+                 "In parallel (results do not depend on it): --sim trials, --grief pairs, --corridor items (variant "
+                 "and gate), --runs replay runs")
+      ->capture_default_str();
   pf->add_option("--start-lateral-sigma", args->sim.start_lateral_sigma_m, "Start error across the path, m")
       ->capture_default_str();
   pf->add_option("--start-along-sigma", args->sim.start_along_sigma_m, "Start error along the path, m")
@@ -190,8 +197,8 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();
   pf->add_option("--shard", args->shard,
-                 "K/N: only the K-th of N parts of the trials (round-robin; --grief: contiguous blocks of the pairs); "
-                 "combine with otsv eval merge")
+                 "K/N: only the K-th of N parts: --sim the trials and --corridor the items (round-robin), --grief "
+                 "the pairs and --runs the replay runs (contiguous blocks); combine with otsv eval merge")
       ->type_name("K/N");
   pf->add_flag("--quiet", args->quiet, "No progress lines on stderr");
   table->Add(pf, [args] { return RunPathfollow(*args); });

@@ -15,6 +15,7 @@
 #include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
+#include "otsv/eval/parallel.h"
 #include "otsv/datasets/image_files.h"
 #include "otsv/image/image_io.h"
 #include "otsv/image/pyramid.h"
@@ -318,6 +319,7 @@ bool KltBenchOptions::Check(std::string* error) const {
   if (pyramid_levels < 0 || pyramid_levels > 6) return fail("--levels must be 0..6");
   if (warps_per_image < 1) return fail("--warps-per-image must be >= 1");
   if (timing_frames < 1) return fail("--timing-frames must be >= 1");
+  if (jobs < 1) return fail("--jobs must be >= 1");
   return true;
 }
 
@@ -336,13 +338,6 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
   // Keep features far enough from the border that the true position stays in J.
   sel.border_px = 30;
 
-  std::map<TrackerKind, klt::Tracker> ours;
-  ours.emplace(TrackerKind::kOurs, klt::Tracker(OursOptions(o, klt::GainModel::kDissertation)));
-  ours.emplace(TrackerKind::kOursMeanStd, klt::Tracker(OursOptions(o, klt::GainModel::kMeanStd)));
-  ours.emplace(TrackerKind::kOursNoGain, klt::Tracker(OursOptions(o, klt::GainModel::kNone)));
-  ours.emplace(TrackerKind::kOursA22Pyramid,
-               klt::Tracker(OursOptions(o, klt::GainModel::kDissertation)));
-
   // tallies[condition][tracker], per_image[image][tracker] at gain 1.0 and 0.6 (bias 0).
   std::vector<std::map<TrackerKind, Tally>> tallies(conditions.size());
   std::vector<std::map<TrackerKind, std::pair<Tally, Tally>>> per_image(sources.size());
@@ -350,35 +345,42 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
     for (TrackerKind kind : kTrackers) by_tracker[kind];
   }
 
+  // Every image's warps, drawn in image order from one generator, so that an image sees the
+  // warps of an unsharded run whichever shard or thread takes it.
   std::mt19937 rng(o.seed);
+  std::vector<std::vector<Warp>> warps(sources.size());
+  for (auto& w : warps) {
+    for (int wi = 0; wi < o.warps_per_image; ++wi) w.push_back(RandomWarp(rng, size));
+  }
   const std::size_t first = o.shard.BlockBegin(sources.size()), last = o.shard.BlockEnd(sources.size());
-  Progress progress("klt bench accuracy", (last - first) * static_cast<std::size_t>(o.warps_per_image),
-                    o.progress);
-  image::Pyramid prev_pyr, next_pyr;
-  image::Pyramid prev_a22(image::PyramidKernel::kA22), next_a22(image::PyramidKernel::kA22);
-  std::vector<cv::Point2f> pts, truth, cv_out;
-  std::vector<klt::TrackResult> results;
-  std::vector<unsigned char> cv_status;
-  std::vector<float> cv_err;
-
-  for (std::size_t si = 0; si < sources.size(); ++si) {
-    if (si < first || si >= last) {
-      // Another shard's image: draw its warps all the same, so that the next images get
-      // the warps of an unsharded run.
-      for (int wi = 0; wi < o.warps_per_image; ++wi) RandomWarp(rng, size);
-      continue;
-    }
+  // Each image on its own (--jobs at once) into its own tallies, added up in image order
+  // below, so that every end-point error list is in one run's order.
+  std::vector<std::vector<std::map<TrackerKind, Tally>>> image_tallies(last - first);
+  Progress progress("klt bench accuracy", last - first, o.progress);
+  const std::vector<std::string> failures = RunTasks(last - first, o.jobs, [&](std::size_t j) {
+    const std::size_t si = first + j;
+    std::vector<std::map<TrackerKind, Tally>>& mine = image_tallies[j];
+    mine.resize(conditions.size());
     const cv::Mat& I = sources[si].gray;
     // A fresh tracker per image: klt::Tracker's scratch windows carry state from one Track
     // call to the next that can change a result (measured: 2 of 715 features at gain 0.5,
     // bias -40 on the synthetic images), so without this an image's numbers would depend on
     // the images before it, and --shard would not reproduce one run.
-    for (auto& [kind, tracker] : ours) tracker = klt::Tracker(tracker.options());
+    std::map<TrackerKind, klt::Tracker> ours;
+    ours.emplace(TrackerKind::kOurs, klt::Tracker(OursOptions(o, klt::GainModel::kDissertation)));
+    ours.emplace(TrackerKind::kOursMeanStd, klt::Tracker(OursOptions(o, klt::GainModel::kMeanStd)));
+    ours.emplace(TrackerKind::kOursNoGain, klt::Tracker(OursOptions(o, klt::GainModel::kNone)));
+    ours.emplace(TrackerKind::kOursA22Pyramid, klt::Tracker(OursOptions(o, klt::GainModel::kDissertation)));
+    image::Pyramid prev_pyr, next_pyr;
+    image::Pyramid prev_a22(image::PyramidKernel::kA22), next_a22(image::PyramidKernel::kA22);
+    std::vector<cv::Point2f> pts, truth, cv_out;
+    std::vector<klt::TrackResult> results;
+    std::vector<unsigned char> cv_status;
+    std::vector<float> cv_err;
     prev_pyr.Build(I, o.pyramid_levels);
     prev_a22.Build(I, o.pyramid_levels);
     const std::vector<klt::SelectedFeature> selected = klt::SelectFeatures(I, sel);
-    for (int wi = 0; wi < o.warps_per_image; ++wi) {
-      const Warp warp = RandomWarp(rng, size);
+    for (const Warp& warp : warps[si]) {
       cv::Mat J;
       cv::warpAffine(I, J, cv::Mat(warp.m), size, cv::INTER_CUBIC, cv::BORDER_REFLECT101);
       // Features in I whose true position stays well inside J.
@@ -391,17 +393,14 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
           truth.push_back(t);
         }
       }
-      if (pts.empty()) {
-        progress.Tick();
-        continue;
-      }
+      if (pts.empty()) continue;
       results.resize(pts.size());
       for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
         const cv::Mat Jc = ApplyCondition(J, conditions[ci]);
         next_pyr.Build(Jc, o.pyramid_levels);
         next_a22.Build(Jc, o.pyramid_levels);
         for (TrackerKind kind : kTrackers) {
-          Tally& t = tallies[ci][kind];
+          Tally& t = mine[ci][kind];
           auto record = [&](std::size_t k, bool ok, cv::Point2f got, std::string_view why) {
             const float epe = static_cast<float>(cv::norm(got - truth[k]));
             ++t.features;
@@ -440,23 +439,42 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
           }
         }
       }
-      progress.Tick();
+    }
+  }, &progress);
+  for (std::size_t j = 0; j < failures.size(); ++j) {
+    if (!failures[j].empty()) throw InputError(sources[first + j].name + ": " + failures[j]);
+  }
+  for (const auto& image : image_tallies) {
+    for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+      for (const auto& [kind, t] : image[ci]) {
+        Tally& sum = tallies[ci][kind];
+        sum.features += t.features;
+        sum.tracked += t.tracked;
+        sum.within_1px += t.within_1px;
+        for (const auto& [why, n] : t.lost) sum.lost[why] += n;
+        sum.epe_tracked.insert(sum.epe_tracked.end(), t.epe_tracked.begin(), t.epe_tracked.end());
+      }
     }
   }
 
   // Timing: one frame = both pyramids (or OpenCV's internal ones) + tracking 60 features at
   // 320x240 on one core. Interleaved so that machine noise hits both alike.
   std::vector<float> us_ours, us_cv;
+  int timing_features = 0;
   {
     const cv::Mat I = sources.front().gray;
     std::mt19937 trng(o.seed + 99);
     const Warp warp = RandomWarp(trng, size);
     cv::Mat J;
     cv::warpAffine(I, J, cv::Mat(warp.m), size, cv::INTER_CUBIC, cv::BORDER_REFLECT101);
-    pts.clear();
+    std::vector<cv::Point2f> pts, cv_out;
     for (const auto& f : klt::SelectFeatures(I, sel)) pts.push_back(f.pt);
-    results.resize(pts.size());
-    klt::Tracker& tracker = ours.at(TrackerKind::kOurs);
+    timing_features = static_cast<int>(pts.size());
+    std::vector<klt::TrackResult> results(pts.size());
+    std::vector<unsigned char> cv_status;
+    std::vector<float> cv_err;
+    image::Pyramid prev_pyr, next_pyr;
+    klt::Tracker tracker(OursOptions(o, klt::GainModel::kDissertation));
     Progress tprogress("klt bench timing", static_cast<std::size_t>(o.timing_frames), o.progress);
     for (int f = -5; f < o.timing_frames; ++f) {  // 5 warm-up frames
       const auto t0 = Clock::now();
@@ -482,7 +500,7 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
                            {"mean_us_per_frame_ours", Mean(us_ours)},
                            {"mean_us_per_frame_opencv", Mean(us_cv)},
                            {"timing_frames", o.timing_frames},
-                           {"timing_features", static_cast<int>(pts.size())},
+                           {"timing_features", timing_features},
                            {"timing_size", fmt::format("{}x{}", o.width, o.height)},
                            {"threads", 1}};
   nlohmann::json names = nlohmann::json::array();
@@ -499,6 +517,7 @@ KltBenchResult RunKltBench(const KltBenchOptions& o) {
       {"pyramid_levels", o.pyramid_levels},
       {"warps_per_image", o.warps_per_image},
       {"seed", o.seed},
+      {"jobs", o.jobs},
       {"opencv_criteria", "COUNT+EPS, 30 iterations, 0.01 px"},
       {"warps", "similarity about the centre: |t| <= 20 px, |rotation| <= 5 deg, scale 0.95-1.05"},
       {"definitions",

@@ -11,6 +11,7 @@
 #include "otsv/eval/csv_reader.h"
 #include "otsv/eval/doors.h"
 #include "otsv/eval/doors_corridor.h"
+#include "otsv/eval/doors_open.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
@@ -151,6 +152,14 @@ std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::js
     MergeDoorShards(ordered, out_dir);
     return fmt::format("merged {} eval doors shards into {}", count, out_dir.string());
   }
+  if (IsOpenDoorShard(ordered.front())) {
+    MergeOpenDoorShards(ordered, out_dir);
+    return fmt::format("merged {} eval doors --open shards into {}", count, out_dir.string());
+  }
+  if (IsPathfollowRunsShard(ordered.front())) {
+    MergePathfollowRunsShards(ordered, out_dir);
+    return fmt::format("merged {} eval pathfollow --runs shards into {}", count, out_dir.string());
+  }
   if (fs::exists(ordered.front() / "grief_shard_state.json")) {
     MergeGriefShards(ordered, out_dir);
     return fmt::format("merged {} eval pathfollow --grief shards into {}", count, out_dir.string());
@@ -181,7 +190,7 @@ std::string MergeByEval(const std::vector<fs::path>& ordered, const nlohmann::js
     return fmt::format("merged {} bench klt shards into {}", count, out_dir.string());
   }
   throw InputError(ordered.front() / "summary.json",
-                   "not a shard of eval pathfollow --sim or --grief, eval doors, eval person or bench klt");
+                   "not a shard of eval pathfollow, eval doors, eval person or bench klt");
 }
 
 }  // namespace

@@ -16,7 +16,9 @@
 #include <random>
 #include <sstream>
 
+#include "otsv/base/atomic_file.h"
 #include "otsv/base/error.h"
+#include "otsv/base/json_file.h"
 #include "otsv/base/number.h"
 #include "otsv/base/progress.h"
 #include "otsv/eval/csv_reader.h"
@@ -47,20 +49,24 @@ std::optional<Reference> DissertationReference(const std::string& scenario, cons
 
 using Path = std::vector<Eigen::Vector2d>;
 
-// A run's positions in local metres: ground truth where every frame has it, else the GNSS
-// fixes through `local` (set from the first fix when empty).
-Path RunPositions(const io::LoggedRun& run, std::optional<GeographicLib::LocalCartesian>* local) {
+// A run's positions in local metres: ground truth where every frame has it, else its GNSS
+// fixes in `local` (the frame at the teach run's first fix). *gnss says which.
+Path RunPositions(const io::LoggedRun& run, const std::optional<GeographicLib::LocalCartesian>& local, bool* gnss) {
   Path path;
   const bool all_gt = std::all_of(run.frames.begin(), run.frames.end(), [](const io::FrameRecord& f) { return f.gt.has_value(); });
+  *gnss = !all_gt;
   if (all_gt) {
     for (const io::FrameRecord& f : run.frames) path.emplace_back(f.gt->x_m, f.gt->y_m);
     return path;
   }
   for (const io::FrameRecord& f : run.frames) {
     if (!f.gnss) continue;
-    if (!local->has_value()) local->emplace(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m);
+    if (!local) {
+      throw InputError(run.dir / io::kFramesCsvName,
+                       "positions from GNSS, but the teach run has no GNSS fix to place them against");
+    }
     double x, y, z;
-    (*local)->Forward(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m, x, y, z);
+    local->Forward(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m, x, y, z);
     path.emplace_back(x, y);
   }
   if (path.empty()) {
@@ -68,6 +74,14 @@ Path RunPositions(const io::LoggedRun& run, std::optional<GeographicLib::LocalCa
                                                    "nothing to measure the path against");
   }
   return path;
+}
+
+// The local metric frame of a runs folder: east-north-up at the teach run's first GNSS fix.
+std::optional<GeographicLib::LocalCartesian> LocalFrameOf(const io::LoggedRun& teach) {
+  for (const io::FrameRecord& f : teach.frames) {
+    if (f.gnss) return GeographicLib::LocalCartesian(f.gnss->lat_deg, f.gnss->lon_deg, f.gnss->alt_m);
+  }
+  return std::nullopt;
 }
 
 double DistanceToPolyline(const Eigen::Vector2d& p, const Path& line) {
@@ -205,7 +219,149 @@ io::TeachDatabase TeachFromLoggedRun(const fs::path& run_dir, const pathfollow::
   return builder.Finish(cam.name, run_dir.string());
 }
 
+namespace {
+
+constexpr const char* kRunsShardStateName = "runs_shard_state.json";
+
+CsvTable Table31() {
+  return CsvTable({"scenario", "variant", "trials", "trials_completed", "accuracy_m", "repeatability_m",
+                   "max_error_m", "dissertation_accuracy_m", "dissertation_repeatability_m",
+                   "dissertation_max_error_m"});
+}
+CsvTable TrialsTable() {
+  return CsvTable({"variant", "run", "completed", "end_state", "frames", "distance_m", "final_x_m", "final_y_m",
+                   "final_error_m", "max_path_error_m", "mean_path_error_m"});
+}
+// along_error_m (Fig. 3.17b): where the robot is along the taught path minus where the
+// replay believed it was (decisions.csv's teach_frame); positive: ahead of its belief.
+CsvTable ErrorVsDistanceTable() { return CsvTable({"variant", "run", "distance_m", "path_error_m", "along_error_m"}); }
+CsvTable PathsTable() { return CsvTable({"variant", "run", "x_m", "y_m"}); }
+
+// One replay run measured against the taught path: the unit of --jobs and --shard of --runs.
+struct RunMeasure {
+  std::string group;
+  CsvTable trials = TrialsTable(), error_vs_distance = ErrorVsDistanceTable(), paths = PathsTable();
+  Eigen::Vector2d final = Eigen::Vector2d::Zero();
+  double final_error = 0;
+  bool done = false;
+  bool gnss = false;
+};
+
+struct TaughtPath {
+  Path points;
+  std::vector<double> arc;
+  std::optional<GeographicLib::LocalCartesian> local;
+};
+
+RunMeasure MeasureRun(const fs::path& run_dir, const std::string& group, const TaughtPath& taught) {
+  io::ReadLoggedRunOptions read_options;
+  read_options.check_image_files = false;
+  const io::LoggedRun run = io::ReadLoggedRun(run_dir, read_options);
+  RunMeasure m;
+  m.group = group;
+  const Path path = RunPositions(run, taught.local, &m.gnss);
+  const std::string name = run_dir.filename().string();
+  const RunDecisions decided = ReadRunDecisions(run_dir);
+  const std::string state = decided.state.empty() ? "" : decided.state.back();
+  // One decision per frame, where the run has them.
+  const bool have_belief = decided.teach_frame.size() == path.size();
+  m.done = state.empty() || state == "finished";
+  const Path& line = taught.points;
+  double travelled = 0, next_sample = 0, max_path_error = 0, sum_path_error = 0;
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (k > 0) travelled += (path[k] - path[k - 1]).norm();
+    const double e = DistanceToPolyline(path[k], line);
+    max_path_error = std::max(max_path_error, e);
+    sum_path_error += e;
+    if (travelled >= next_sample) {
+      std::string along;
+      if (have_belief) {
+        const double believed = std::clamp(decided.teach_frame[k], 0.0, static_cast<double>(line.size() - 1));
+        const std::size_t i0 = static_cast<std::size_t>(std::floor(believed));
+        const std::size_t i1 = std::min(i0 + 1, line.size() - 1);
+        const double believed_s = taught.arc[i0] + (believed - i0) * (taught.arc[i1] - taught.arc[i0]);
+        along = F(AlongPolyline(path[k], line, taught.arc) - believed_s);
+      }
+      m.error_vs_distance.AddRow({group, name, F(travelled), F(e), along});
+      next_sample += 0.5;
+    }
+    if (k % 3 == 0) m.paths.AddRow({group, name, F(path[k].x(), 6), F(path[k].y(), 6)});
+  }
+  m.final = path.back();
+  m.final_error = (path.back() - line.back()).norm();
+  m.trials.AddRow({group, name, m.done ? "1" : "0", state.empty() ? "unknown" : state,
+                   std::to_string(run.frames.size()), F(travelled), F(path.back().x(), 6), F(path.back().y(), 6),
+                   F(m.final_error), F(max_path_error), F(sum_path_error / path.size())});
+  return m;
+}
+
+// Table 3.1 and the metrics from every run's final position, by group (in name order).
+void AddGroupMetrics(const std::vector<RunMeasure>& runs, const Eigen::Vector2d& goal, const std::string& scenario,
+                     PathfollowResult* result) {
+  std::map<std::string, std::vector<const RunMeasure*>> groups;
+  for (const RunMeasure& r : runs) groups[r.group].push_back(&r);
+  for (const auto& [group, members] : groups) {
+    Eigen::Vector2d mu = Eigen::Vector2d::Zero();
+    int completed = 0;
+    double max_error = 0;
+    for (const RunMeasure* r : members) {
+      mu += r->final;
+      completed += r->done;
+      max_error = std::max(max_error, r->final_error);
+    }
+    mu /= static_cast<double>(members.size());
+    double acc = 0, rep = 0;
+    for (const RunMeasure* r : members) {
+      acc += (r->final - goal).squaredNorm();
+      rep += (r->final - mu).squaredNorm();
+    }
+    acc = std::sqrt(acc / members.size());
+    rep = std::sqrt(rep / members.size());
+    const auto ref = DissertationReference(scenario, group);
+    result->table.AddRow({scenario, group, std::to_string(members.size()), std::to_string(completed), F(acc), F(rep),
+                          F(max_error), ref ? F(ref->accuracy_m) : "", ref ? F(ref->repeatability_m) : "",
+                          ref ? F(ref->max_error_m) : ""});
+    nlohmann::json m = {{"accuracy_m", acc},
+                        {"repeatability_m", rep},
+                        {"max_error_m", max_error},
+                        {"trials", members.size()},
+                        {"trials_completed", completed}};
+    if (ref) {
+      m["dissertation"] = {{"accuracy_m", ref->accuracy_m},
+                           {"repeatability_m", ref->repeatability_m},
+                           {"max_error_m", ref->max_error_m}};
+    }
+    result->summary.metrics[group] = m;
+  }
+}
+
+void WriteRunsTables(const PathfollowResult& result, const CsvTable& trials, const CsvTable& error_vs_distance,
+                     const CsvTable& paths, const fs::path& out_dir) {
+  EnsureOutputDir(out_dir);
+  result.table.Write(out_dir / "table_3_1.csv");
+  trials.Write(out_dir / "trials.csv");
+  error_vs_distance.Write(out_dir / "error_vs_distance.csv");
+  paths.Write(out_dir / "paths.csv");
+}
+
+}  // namespace
+
+bool PathfollowRunsOptions::Check(std::string* error) const {
+  if (jobs >= 1) return true;
+  if (error != nullptr) *error = "--jobs must be >= 1";
+  return false;
+}
+
 PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path& out_dir, const std::string& scenario) {
+  PathfollowRunsOptions o;
+  o.scenario = scenario;
+  return EvaluatePathfollowRuns(runs_dir, out_dir, o);
+}
+
+PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path& out_dir,
+                                        const PathfollowRunsOptions& o) {
+  std::string error;
+  if (!o.Check(&error)) throw InputError("eval pathfollow --runs: " + error);
   const fs::path teach_dir = runs_dir / "teach";
   if (!fs::exists(teach_dir / io::kRunJsonName)) {
     throw InputError(runs_dir, "no teach run: expected " + (teach_dir / io::kRunJsonName).string());
@@ -213,11 +369,13 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
   io::ReadLoggedRunOptions read_options;
   read_options.check_image_files = false;
   const io::LoggedRun teach = io::ReadLoggedRun(teach_dir, read_options);
-  std::optional<GeographicLib::LocalCartesian> local;
-  const Path taught = RunPositions(teach, &local);
-  const Eigen::Vector2d goal = taught.back();
+  TaughtPath taught;
+  taught.local = LocalFrameOf(teach);
+  bool teach_gnss = false;
+  taught.points = RunPositions(teach, taught.local, &teach_gnss);
+  taught.arc = ArcLengths(taught.points);
 
-  // Replay runs, grouped by the folder they sit in.
+  // Replay runs, grouped by the folder they sit in; groups by name, runs by path.
   std::map<std::string, std::vector<fs::path>> groups;
   for (const auto& entry : fs::recursive_directory_iterator(runs_dir)) {
     if (entry.path().filename() != io::kRunJsonName) continue;
@@ -227,101 +385,119 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
     groups[rel.empty() || rel == "." ? "replay" : rel.filename().string()].push_back(run);
   }
   if (groups.empty()) throw InputError(runs_dir, "no replay runs (folders with a run.json besides teach/)");
-
-  PathfollowResult result;
-  result.table = CsvTable({"scenario", "variant", "trials", "trials_completed", "accuracy_m", "repeatability_m",
-                           "max_error_m", "dissertation_accuracy_m", "dissertation_repeatability_m",
-                           "dissertation_max_error_m"});
-  CsvTable trials({"variant", "run", "completed", "end_state", "frames", "distance_m", "final_x_m", "final_y_m",
-                   "final_error_m", "max_path_error_m", "mean_path_error_m"});
-  // along_error_m (Fig. 3.17b): where the robot is along the taught path minus where the
-  // replay believed it was (decisions.csv's teach_frame); positive: ahead of its belief.
-  CsvTable error_vs_distance({"variant", "run", "distance_m", "path_error_m", "along_error_m"});
-  const std::vector<double> taught_arc = ArcLengths(taught);
-  CsvTable paths({"variant", "run", "x_m", "y_m"});
-  for (std::size_t k = 0; k < taught.size(); k += 3) {
-    paths.AddRow({"teach", "teach", F(taught[k].x(), 6), F(taught[k].y(), 6)});
-  }
+  std::vector<std::pair<std::string, fs::path>> items;
   for (auto& [group, runs] : groups) {
     std::sort(runs.begin(), runs.end());
-    std::vector<Eigen::Vector2d> finals;
-    int completed = 0;
-    double max_error = 0;
-    for (const fs::path& run_dir : runs) {
-      const io::LoggedRun run = io::ReadLoggedRun(run_dir, read_options);
-      const Path path = RunPositions(run, &local);
-      const std::string name = run_dir.filename().string();
-      const RunDecisions decided = ReadRunDecisions(run_dir);
-      const std::string state = decided.state.empty() ? "" : decided.state.back();
-      // One decision per frame, where the run has them.
-      const bool have_belief = decided.teach_frame.size() == path.size();
-      const bool done = state.empty() || state == "finished";
-      completed += done;
-      double travelled = 0, next_sample = 0, max_path_error = 0, sum_path_error = 0;
-      for (std::size_t k = 0; k < path.size(); ++k) {
-        if (k > 0) travelled += (path[k] - path[k - 1]).norm();
-        const double e = DistanceToPolyline(path[k], taught);
-        max_path_error = std::max(max_path_error, e);
-        sum_path_error += e;
-        if (travelled >= next_sample) {
-          std::string along;
-          if (have_belief) {
-            const double believed = std::clamp(decided.teach_frame[k], 0.0, static_cast<double>(taught.size() - 1));
-            const std::size_t i0 = static_cast<std::size_t>(std::floor(believed));
-            const std::size_t i1 = std::min(i0 + 1, taught.size() - 1);
-            const double believed_s = taught_arc[i0] + (believed - i0) * (taught_arc[i1] - taught_arc[i0]);
-            along = F(AlongPolyline(path[k], taught, taught_arc) - believed_s);
-          }
-          error_vs_distance.AddRow({group, name, F(travelled), F(e), along});
-          next_sample += 0.5;
-        }
-        if (k % 3 == 0) paths.AddRow({group, name, F(path[k].x(), 6), F(path[k].y(), 6)});
-      }
-      const double final_error = (path.back() - goal).norm();
-      max_error = std::max(max_error, final_error);
-      finals.push_back(path.back());
-      trials.AddRow({group, name, done ? "1" : "0", state.empty() ? "unknown" : state, std::to_string(run.frames.size()),
-                     F(travelled), F(path.back().x(), 6), F(path.back().y(), 6), F(final_error),
-                     F(max_path_error), F(sum_path_error / path.size())});
-    }
-    Eigen::Vector2d mu = Eigen::Vector2d::Zero();
-    for (const auto& x : finals) mu += x;
-    mu /= static_cast<double>(finals.size());
-    double acc = 0, rep = 0;
-    for (const auto& x : finals) {
-      acc += (x - goal).squaredNorm();
-      rep += (x - mu).squaredNorm();
-    }
-    acc = std::sqrt(acc / finals.size());
-    rep = std::sqrt(rep / finals.size());
-    const auto ref = DissertationReference(scenario, group);
-    result.table.AddRow({scenario, group, std::to_string(finals.size()), std::to_string(completed), F(acc), F(rep),
-                         F(max_error), ref ? F(ref->accuracy_m) : "", ref ? F(ref->repeatability_m) : "",
-                         ref ? F(ref->max_error_m) : ""});
-    nlohmann::json m = {{"accuracy_m", acc},
-                        {"repeatability_m", rep},
-                        {"max_error_m", max_error},
-                        {"trials", finals.size()},
-                        {"trials_completed", completed}};
-    if (ref) {
-      m["dissertation"] = {{"accuracy_m", ref->accuracy_m},
-                           {"repeatability_m", ref->repeatability_m},
-                           {"max_error_m", ref->max_error_m}};
-    }
-    result.summary.metrics[group] = m;
+    for (const fs::path& r : runs) items.emplace_back(group, r);
   }
-  double taught_length = 0;
-  for (std::size_t k = 1; k < taught.size(); ++k) taught_length += (taught[k] - taught[k - 1]).norm();
-  result.summary.metrics["taught_path_length_m"] = taught_length;
-  result.summary.config["runs_dir"] = runs_dir.string();
-  result.summary.config["scenario"] = scenario;
-  result.summary.config["positions_from"] = local ? "gnss" : "ground truth";
+  // --shard: a contiguous block of the runs, so that the shards' rows in shard order are one
+  // run's rows.
+  const std::size_t begin = o.shard.BlockBegin(items.size()), end = o.shard.BlockEnd(items.size());
+  std::vector<RunMeasure> measured(end - begin);
+  Progress progress("eval pathfollow --runs", measured.size(), o.progress);
+  const std::vector<std::string> failures = RunTasks(measured.size(), o.jobs, [&](std::size_t j) {
+    measured[j] = MeasureRun(items[begin + j].second, items[begin + j].first, taught);
+  }, &progress);
+  for (const std::string& f : failures) {
+    if (!f.empty()) throw InputError(f);
+  }
 
-  EnsureOutputDir(out_dir);
-  result.table.Write(out_dir / "table_3_1.csv");
-  trials.Write(out_dir / "trials.csv");
-  error_vs_distance.Write(out_dir / "error_vs_distance.csv");
-  paths.Write(out_dir / "paths.csv");
+  PathfollowResult result;
+  result.table = Table31();
+  CsvTable trials = TrialsTable(), error_vs_distance = ErrorVsDistanceTable(), paths = PathsTable();
+  for (std::size_t k = 0; k < taught.points.size(); k += 3) {
+    paths.AddRow({"teach", "teach", F(taught.points[k].x(), 6), F(taught.points[k].y(), 6)});
+  }
+  bool any_gnss = teach_gnss;
+  for (const RunMeasure& m : measured) {
+    trials.Append(m.trials);
+    error_vs_distance.Append(m.error_vs_distance);
+    paths.Append(m.paths);
+    any_gnss = any_gnss || m.gnss;
+  }
+  AddGroupMetrics(measured, taught.points.back(), o.scenario, &result);
+  double taught_length = 0;
+  for (std::size_t k = 1; k < taught.points.size(); ++k) taught_length += (taught.points[k] - taught.points[k - 1]).norm();
+  result.summary.metrics["taught_path_length_m"] = taught_length;
+  result.summary.config["mode"] = "runs";
+  result.summary.config["runs_dir"] = runs_dir.string();
+  result.summary.config["scenario"] = o.scenario;
+  result.summary.config["runs"] = items.size();
+  result.summary.config["positions_from"] = any_gnss ? "gnss" : "ground truth";
+  if (!o.shard.All()) {
+    // What the merge needs to finish Table 3.1 exactly: each run's final position.
+    nlohmann::json state = {{"teach_gnss", teach_gnss}, {"goal", {taught.points.back().x(), taught.points.back().y()}},
+                            {"runs", nlohmann::json::array()}};
+    for (const RunMeasure& m : measured) {
+      state["runs"].push_back({{"group", m.group}, {"final", {m.final.x(), m.final.y()}},
+                               {"final_error", m.final_error}, {"done", m.done}, {"gnss", m.gnss}});
+    }
+    EnsureOutputDir(out_dir);
+    WriteFileAtomic(out_dir / kRunsShardStateName, state.dump(1) + "\n");
+    result.summary.config["shard"] = o.shard.ToString();
+    result.summary.config["positions_from"] = nullptr;  // known after the merge
+  }
+  WriteRunsTables(result, trials, error_vs_distance, paths, out_dir);
+  WriteSummary(out_dir, result.summary);
+  return result;
+}
+
+bool IsPathfollowRunsShard(const fs::path& dir) { return fs::exists(dir / kRunsShardStateName); }
+
+PathfollowResult MergePathfollowRunsShards(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {
+  if (shard_dirs.empty()) throw InputError("eval merge: no eval pathfollow --runs shards");
+  const Summary first = ReadSummary(shard_dirs.front() / "summary.json");
+  std::vector<RunMeasure> measured;
+  CsvTable trials = TrialsTable(), error_vs_distance = ErrorVsDistanceTable(), paths = PathsTable();
+  Eigen::Vector2d goal = Eigen::Vector2d::Zero();
+  bool any_gnss = false;
+  auto append = [](const fs::path& file, CsvTable* table, bool skip_teach) {
+    const CsvData csv = ReadCsvFile(file);
+    if (csv.header != table->header()) throw InputError(file, "header: not the one eval pathfollow --runs writes");
+    for (const auto& row : csv.rows) {
+      if (!skip_teach || row.at(0) != "teach") table->AddRow(row);
+    }
+  };
+  for (std::size_t i = 0; i < shard_dirs.size(); ++i) {
+    const fs::path& dir = shard_dirs[i];
+    const fs::path state_file = dir / kRunsShardStateName;
+    const nlohmann::json state = ReadJsonFile(state_file, "shard state");
+    try {
+      goal = {state.at("goal").at(0).get<double>(), state.at("goal").at(1).get<double>()};
+      any_gnss = any_gnss || state.at("teach_gnss").get<bool>();
+      for (const nlohmann::json& r : state.at("runs")) {
+        RunMeasure m;
+        m.group = r.at("group").get<std::string>();
+        m.final = {r.at("final").at(0).get<double>(), r.at("final").at(1).get<double>()};
+        m.final_error = r.at("final_error").get<double>();
+        m.done = r.at("done").get<bool>();
+        m.gnss = r.at("gnss").get<bool>();
+        any_gnss = any_gnss || m.gnss;
+        measured.push_back(std::move(m));
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(state_file, std::string("not a shard state of eval pathfollow --runs: ") + e.what());
+    }
+    append(dir / "trials.csv", &trials, false);
+    append(dir / "error_vs_distance.csv", &error_vs_distance, false);
+    append(dir / "paths.csv", &paths, i > 0);  // the taught path once
+  }
+  if (measured.size() != first.config.value("runs", std::size_t{0})) {
+    throw InputError(shard_dirs.front() / "summary.json",
+                     fmt::format("config.runs is {}, but the shards hold {} runs", first.config.value("runs", 0),
+                                 measured.size()));
+  }
+  PathfollowResult result;
+  result.table = Table31();
+  const std::string scenario = first.config.value("scenario", "");
+  AddGroupMetrics(measured, goal, scenario, &result);
+  result.summary.metrics["taught_path_length_m"] = first.metrics.value("taught_path_length_m", 0.0);
+  result.summary.config = first.config;
+  result.summary.config.erase("shard");
+  result.summary.config.erase("command");
+  result.summary.config["positions_from"] = any_gnss ? "gnss" : "ground truth";
+  result.summary.config["merged_shards"] = shard_dirs.size();
+  WriteRunsTables(result, trials, error_vs_distance, paths, out_dir);
   WriteSummary(out_dir, result.summary);
   return result;
 }
@@ -523,7 +699,10 @@ PathfollowResult RunPathfollowSim(const PathfollowSimOptions& o, const fs::path&
                                                          pathfollow::ToString(tasks[i].variant), errors[i]));
   }
 
-  PathfollowResult result = EvaluatePathfollowRuns(out_dir, out_dir, o.scenario);
+  PathfollowRunsOptions evaluate;
+  evaluate.scenario = o.scenario;
+  evaluate.jobs = o.jobs;
+  PathfollowResult result = EvaluatePathfollowRuns(out_dir, out_dir, evaluate);
   double step_us = 0, render_s = 0;
   std::size_t frames = 0;
   std::map<std::string, int> stops;

@@ -6,7 +6,9 @@
 #include <fstream>
 
 #include "otsv/eval/csv_reader.h"
+#include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
+#include "otsv/eval/shard.h"
 #include "otsv/io/logged_run.h"
 #include "test_util.h"
 
@@ -98,6 +100,44 @@ TEST_F(PathfollowRunsTest, AlongPathErrorAgainstTheReplaysBelief) {
     // A belief before the first teach frame counts as the first (frames 0 and 1).
     const double expected = k < 2 ? 0.5 * static_cast<double>(k) : 1.0;
     EXPECT_NEAR(std::stod(csv.rows[k].back()), expected, 1e-3) << "frame " << k;
+  }
+}
+
+// Replay runs measured on two threads, and in three shards (contiguous blocks of the five
+// runs, one with runs of both groups) merged in the wrong order: one run's files and metrics.
+TEST_F(PathfollowRunsTest, ShardsAndJobsGiveOneRunsResults) {
+  for (bool gnss_only : {false, true}) {
+    SCOPED_TRACE(gnss_only ? "GNSS" : "ground truth");
+    const fs::path runs = dir_ / (gnss_only ? "gnss" : "gt");
+    WriteRun(runs / "teach", 10.0, 0.0, gnss_only);
+    WriteRun(runs / "replays" / "combination" / "trial_00", 10.2, 0.0, gnss_only);
+    WriteRun(runs / "replays" / "combination" / "trial_01", 10.2, 0.1, gnss_only);
+    WriteRun(runs / "replays" / "combination" / "trial_02", 10.2, -0.1, gnss_only);
+    WriteRun(runs / "replays" / "vision_only" / "trial_00", 9.0, 0.0, gnss_only);
+    WriteRun(runs / "replays" / "vision_only" / "trial_01", 9.5, 0.3, gnss_only);
+    PathfollowRunsOptions o;
+    o.scenario = "lab";
+    const fs::path out = dir_ / (gnss_only ? "out_gnss" : "out_gt");
+    const PathfollowResult one = EvaluatePathfollowRuns(runs, out / "one", o);
+    o.jobs = 2;
+    EvaluatePathfollowRuns(runs, out / "jobs2", o);
+    o.jobs = 1;
+    std::vector<fs::path> shards;
+    for (int k : {1, 2, 0}) {
+      o.shard = {k, 3};
+      shards.push_back(out / ("shard" + std::to_string(k)));
+      EvaluatePathfollowRuns(runs, shards.back(), o);
+    }
+    EXPECT_NE(MergeShards(shards, out / "merged").find("--runs"), std::string::npos);
+    for (const char* d : {"jobs2", "merged"}) {
+      for (const char* f : {"table_3_1.csv", "trials.csv", "error_vs_distance.csv", "paths.csv"}) {
+        EXPECT_EQ(testing::ReadAll(out / d / f), testing::ReadAll(out / "one" / f)) << d << "/" << f;
+      }
+      const Summary s = ReadSummary(out / d / "summary.json");
+      EXPECT_EQ(s.metrics, ReadSummary(out / "one" / "summary.json").metrics) << d;
+      EXPECT_EQ(s.config["positions_from"], gnss_only ? "gnss" : "ground truth") << d;
+    }
+    EXPECT_EQ(one.summary.metrics["vision_only"]["trials"].get<int>(), 2);
   }
 }
 

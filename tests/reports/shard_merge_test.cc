@@ -10,6 +10,7 @@
 #include "otsv/eval/csv_reader.h"
 #include "otsv/eval/doors.h"
 #include "otsv/eval/doors_corridor.h"
+#include "otsv/eval/doors_open.h"
 #include "otsv/eval/klt_bench.h"
 #include "otsv/eval/output.h"
 #include "otsv/eval/pathfollow.h"
@@ -67,6 +68,10 @@ TEST_F(ShardMergeTest, KltBenchShardsMergeToOneRun) {
   o.timing_frames = 2;
   const KltBenchResult one = RunKltBench(o);
   WriteKltBench(one, dir_ / "one");
+  o.jobs = 2;
+  WriteKltBench(RunKltBench(o), dir_ / "jobs2");
+  ExpectSameFiles(dir_ / "one", dir_ / "jobs2", {"conditions.csv", "images.csv"});
+  o.jobs = 1;
   std::vector<fs::path> shards;
   for (int k : {2, 0, 1}) {  // any order
     o.shard = {k, 3};
@@ -204,6 +209,27 @@ TEST_F(ShardMergeTest, PersonSeqShardsAndJobsGiveOneRunsResults) {
   WriteSummary(dir_ / "again", again);
   const std::string twice = testing::InputErrorOf([&] { MergeShards({shards[0], shards[1], dir_ / "again"}, dir_ / "bad"); });
   EXPECT_NE(twice.find("trackers.csv"), std::string::npos) << twice;
+}
+
+// eval doors --open on 6 images: one run, two threads, and three shards merged in the wrong
+// order give the same doors, ROC and metrics.
+TEST_F(ShardMergeTest, OpenDoorShardsAndJobsGiveOneRunsResults) {
+  OpenDoorEvalOptions o;
+  o.images = 6;
+  RunOpenDoorEval(o, dir_ / "one");
+  o.jobs = 2;
+  RunOpenDoorEval(o, dir_ / "jobs2");
+  o.jobs = 1;
+  std::vector<fs::path> shards;
+  for (int k : {2, 0, 1}) {
+    o.shard = {k, 3};
+    shards.push_back(dir_ / ("shard" + std::to_string(k)));
+    RunOpenDoorEval(o, shards.back());
+  }
+  EXPECT_NE(MergeShards(shards, dir_ / "merged").find("doors --open"), std::string::npos);
+  ExpectSameFiles(dir_ / "one", dir_ / "jobs2", {"open_doors.csv", "open_roc.csv"});
+  ExpectSameFiles(dir_ / "one", dir_ / "merged", {"open_doors.csv", "open_roc.csv"});
+  EXPECT_GE(ReadSummary(dir_ / "merged" / "summary.json").metrics.value("doors_tested", 0), 6);
 }
 
 TEST_F(ShardMergeTest, DoorCorridorShardsAndJobsGiveOneRunsResults) {

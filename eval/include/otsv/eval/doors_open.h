@@ -17,9 +17,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
+#include <vector>
 
 #include "otsv/doors/open_door.h"
 #include "otsv/eval/output.h"
+#include "otsv/eval/shard.h"
 
 namespace otsv::eval {
 
@@ -41,6 +43,12 @@ struct OpenDoorEvalOptions {
     t.selector.min_eigenvalue = 2.0;
     return t;
   }();
+  // Images rendered and tested in parallel (contiguous pieces, each with its own renderer);
+  // the results do not depend on it.
+  int jobs = 1;
+  // Only the K-th contiguous block of the images; the shard writes open_shard_state.json
+  // (the exact scores) for MergeOpenDoorShards.
+  Shard shard;
   std::ostream* progress = nullptr;
 
   bool Check(std::string* error) const;
@@ -48,5 +56,11 @@ struct OpenDoorEvalOptions {
 
 // Throws InputError for options that fail Check().
 Summary RunOpenDoorEval(const OpenDoorEvalOptions& options, const std::filesystem::path& out_dir);
+
+// `otsv eval merge` of --shard K/N folders (in shard order): open_doors.csv's rows
+// concatenated, the ROC and metrics from every shard's exact scores.
+bool IsOpenDoorShard(const std::filesystem::path& dir);
+Summary MergeOpenDoorShards(const std::vector<std::filesystem::path>& shard_dirs,
+                            const std::filesystem::path& out_dir);
 
 }  // namespace otsv::eval

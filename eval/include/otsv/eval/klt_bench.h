@@ -35,6 +35,9 @@ struct KltBenchOptions {
   // Repeats of the per-frame timing loop.
   int timing_frames = 200;
   std::uint32_t seed = 1;
+  // Source images tracked in parallel (the accuracy part; the results do not depend on it).
+  // The timing loop runs alone afterwards, on one core.
+  int jobs = 1;
   // Only this contiguous block of the source images (--shard K/N). The warps are drawn for
   // every image in order, so each image sees the warps of an unsharded run.
   Shard shard;

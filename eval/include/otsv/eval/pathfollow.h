@@ -81,12 +81,34 @@ struct PathfollowResult {
 // EvaluatePathfollowRuns does; also writes teach.db and per-trial decisions.csv.
 PathfollowResult RunPathfollowSim(const PathfollowSimOptions& options, const std::filesystem::path& out_dir);
 
+struct PathfollowRunsOptions {
+  // Labels the rows and picks the dissertation's reference numbers (lab, parking, rough);
+  // may be empty.
+  std::string scenario;
+  int jobs = 1;  // replay runs read and measured in parallel; the results do not depend on it
+  // Only a contiguous block of the replay runs (groups by name, runs by path); the shard
+  // also writes runs_shard_state.json for MergePathfollowRunsShards.
+  Shard shard;
+  std::ostream* progress = nullptr;
+  bool Check(std::string* error) const;
+};
+
 // Evaluates a runs folder (see above) into out_dir: table_3_1.csv, trials.csv,
-// error_vs_distance.csv, paths.csv and summary.json. `scenario` labels the rows and picks
-// the dissertation's reference numbers (lab, parking, rough); may be empty.
+// error_vs_distance.csv, paths.csv and summary.json. GNSS positions are placed in the
+// east-north-up frame at the teach run's first fix; a run with GNSS only, when the teach run
+// has no fix, is an InputError.
+PathfollowResult EvaluatePathfollowRuns(const std::filesystem::path& runs_dir,
+                                        const std::filesystem::path& out_dir,
+                                        const PathfollowRunsOptions& options);
 PathfollowResult EvaluatePathfollowRuns(const std::filesystem::path& runs_dir,
                                         const std::filesystem::path& out_dir,
                                         const std::string& scenario = "");
+
+// `otsv eval merge` of `eval pathfollow --runs --shard K/N` folders (in shard order): the
+// rows concatenated, Table 3.1 and the metrics from the runs' exact final positions.
+bool IsPathfollowRunsShard(const std::filesystem::path& dir);
+PathfollowResult MergePathfollowRunsShards(const std::vector<std::filesystem::path>& shard_dirs,
+                                           const std::filesystem::path& out_dir);
 
 // Combines `eval pathfollow --sim --shard K/N` folders (all K of one N): links or copies their
 // teach run and replays into out_dir and evaluates them there, giving one run's CSVs and

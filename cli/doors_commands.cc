@@ -50,6 +50,7 @@ struct EvalDoorsArgs {
   std::string db, weights, out_dir, methods = "all", classes = "0", sim, shard;
   int jobs = 1;
   bool open = false;
+  std::string open_post_lines = "few";
   double open_step_m = 0.10;
   bool quiet = false;
 };
@@ -63,6 +64,15 @@ int RunEvalOpenDoors(const EvalDoorsArgs& a) {
   o.images = a.options.sim_n;
   o.seed = a.options.sim_seed;
   o.step_m = a.open_step_m;
+  if (a.open_post_lines == "never") {
+    o.test.post_lines = doors::PostLines::kNever;
+  } else if (a.open_post_lines == "always") {
+    o.test.post_lines = doors::PostLines::kAlways;
+  } else if (a.open_post_lines == "few") {
+    o.test.post_lines = doors::PostLines::kWhenPointsAreFew;
+  } else {
+    throw UsageError("--open-post-lines: '" + a.open_post_lines + "' unknown (never, few, always)");
+  }
   o.jobs = a.jobs;
   if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
   o.progress = a.quiet ? nullptr : &std::cerr;
@@ -184,6 +194,10 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   ed->add_flag("--open", ea->open,
                "Open-door test (Sec. 5.7, Fig. 5.28) on --sim-n generated images, each seen from two camera "
                "positions");
+  ed->add_option("--open-post-lines", ea->open_post_lines,
+                 "--open: the posts as line correspondences of the post-plane homography: never, few (where the "
+                 "points are too few), always")
+      ->capture_default_str();
   ed->add_option("--open-step", ea->open_step_m, "--open: the second view's sideways camera move, m")
       ->capture_default_str();
   ed->add_option("--sim", ea->sim,

@@ -40,7 +40,7 @@ constexpr const char* kOpenShardStateName = "open_shard_state.json";
 
 CsvTable OpenDoorsTable() {
   return CsvTable({"image", "door", "state", "open_angle_deg", "valid", "post_points", "post_inliers",
-                   "inner_points", "inner_off_plane", "score"});
+                   "post_lines", "post_line_inliers", "inner_points", "inner_off_plane", "score"});
 }
 
 // A tested door with enough points: its score (exact) and its state.
@@ -95,7 +95,8 @@ OpenBlock TestImages(const OpenDoorEvalOptions& o, int begin, int end, const std
       ++block.tests;
       block.doors.AddRow({fmt::format("{:06d}", i), std::to_string(k), std::string(sim::ToString(l.state)),
                           FormatNumber(l.open_angle_deg), e.valid ? "1" : "0", std::to_string(e.post_points),
-                          std::to_string(e.post_inliers), std::to_string(e.inner_points),
+                          std::to_string(e.post_inliers), std::to_string(e.post_lines),
+                          std::to_string(e.post_line_inliers), std::to_string(e.inner_points),
                           std::to_string(e.inner_off_plane), e.valid ? FormatNumber(e.off_plane_fraction) : ""});
       if (e.valid) {
         block.scored.push_back({e.off_plane_fraction, l.state});
@@ -221,6 +222,9 @@ Summary RunOpenDoorEval(const OpenDoorEvalOptions& o, const fs::path& out_dir) {
                     {"post_band_px", o.test.post_band_px},
                     {"inner_margin_px", o.test.inner_margin_px},
                     {"inlier_px", o.test.inlier_px},
+                    {"post_lines", o.test.post_lines == doors::PostLines::kNever      ? "never"
+                                   : o.test.post_lines == doors::PostLines::kAlways ? "always"
+                                                                                    : "when_points_are_few"},
                     {"positives", "doors open or ajar (not in the post plane)"},
                     {"jobs", o.jobs}};
   if (!o.shard.All()) {

@@ -70,6 +70,54 @@ TEST(OpenDoorTest, TheRoomBehindAnOpenDoorIsOffThePostPlane) {
   EXPECT_LT(closed.off_plane_fraction, 0.2);
 }
 
+// A plain wall: only two small textured patches near the posts, too few points for the
+// homography alone; the door frame's edges make the posts lines to track. With the posts as
+// line correspondences (Algorithm Homography with m = 2 lines) the test decides again.
+cv::Mat PlainWallFrame(const cv::Mat& leaf, const cv::Mat& room, double wall_px, double room_px, bool open) {
+  cv::Mat wall(240, 400, CV_8UC1, cv::Scalar(170));
+  wall(cv::Rect(kXl - 8, kTop - 8, 8, kBottom - kTop + 8)).setTo(60);  // the frame
+  wall(cv::Rect(kXr, kTop - 8, 8, kBottom - kTop + 8)).setTo(60);
+  wall(cv::Rect(kXl - 8, kTop - 8, kXr - kXl + 16, 8)).setTo(60);
+  // Inside the post bands (OpenDoorOptions::post_band_px, 14 px), beside the frame.
+  Texture({6, 6}, 3, 128).copyTo(wall(cv::Rect(kXl - 14, 60, 6, 6)));
+  Texture({6, 6}, 4, 128).copyTo(wall(cv::Rect(kXr + 8, 170, 6, 6)));
+  leaf(cv::Rect(kXl, kTop, kXr - kXl, kBottom - kTop)).copyTo(wall(cv::Rect(kXl, kTop, kXr - kXl, kBottom - kTop)));
+  return Frame(wall, room, wall_px, room_px, open);
+}
+
+TEST(OpenDoorTest, ThePostsAsLinesDecideWhereTooFewPointsCan) {
+  const cv::Mat leaf = Texture({400, 240}, 5, 110), room = Texture({400, 240}, 2, 90);
+  OpenDoorOptions points_only;  // min_post_points 8
+  points_only.post_lines = PostLines::kNever;
+  OpenDoorOptions with_lines = points_only;
+  with_lines.post_lines = PostLines::kWhenPointsAreFew;
+  for (const bool open : {true, false}) {
+    SCOPED_TRACE(open ? "open" : "closed");
+    const cv::Mat a = PlainWallFrame(leaf, room, 0, 0, open), b = PlainWallFrame(leaf, room, 6, 2, open);
+    const OpenDoorEvidence p = PostPlaneTest(a, b, Door(), points_only);
+    EXPECT_FALSE(p.valid) << p.post_points << " post points";
+    EXPECT_GE(p.post_points, 4);
+    EXPECT_LT(p.post_points, points_only.min_post_points);
+    const OpenDoorEvidence l = PostPlaneTest(a, b, Door(), with_lines);
+    ASSERT_TRUE(l.valid) << l.post_points << " post points, " << l.post_lines << " lines";
+    EXPECT_EQ(l.post_lines, 2);
+    EXPECT_EQ(l.post_line_inliers, 2);
+    // The wall's motion at the posts: 6 px to the left.
+    for (const double x : {kXl - 5.0, kXr + 5.0}) {
+      for (const double y : {60.0, 180.0}) {
+        const Eigen::Vector3d q = l.post_homography * Eigen::Vector3d(x, y, 1.0);
+        EXPECT_NEAR(q.x() / q.z(), x - 6.0, 0.5) << x << ", " << y;
+        EXPECT_NEAR(q.y() / q.z(), y, 1.0) << x << ", " << y;
+      }
+    }
+    if (open) {
+      EXPECT_GT(l.off_plane_fraction, 0.8);
+    } else {
+      EXPECT_LT(l.off_plane_fraction, 0.2);
+    }
+  }
+}
+
 TEST(OpenDoorTest, BadFramesAreInputErrors) {
   const cv::Mat a(240, 320, CV_8UC1, cv::Scalar(0)), b(120, 160, CV_8UC1, cv::Scalar(0));
   EXPECT_THROW(PostPlaneTest(a, b, Door()), InputError);

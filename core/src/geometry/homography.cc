@@ -80,10 +80,26 @@ void AddPointRows(const Eigen::Vector2d& x, const Eigen::Vector2d& xp, int row, 
 // entries of h in row-major order. With c = c' = 1 these are the rows of the text up to
 // sign.
 void AddLineRows(const Line2& l, const Line2& lp, int row, Eigen::MatrixXd* A) {
+  // l ~ H^T l', i.e. l x (H^T l') = 0, of which two rows are independent. Algorithm
+  // Homography writes lines as (a, b, 1) and takes the two rows that divide by c; for a line
+  // through (or near) the origin of the normalised frame c is (nearly) zero and those rows
+  // say one thing twice, so the two rows that hold l's largest component are taken instead
+  // (the same rows as the algorithm's when |c| is the largest).
+  using Row = Eigen::Matrix<double, 1, 9>;
+  auto u = [&](int i) {  // (H^T l')_i as a row over h = (h11, h12, ..., h33)
+    Row r = Row::Zero();
+    for (int j = 0; j < 3; ++j) r(3 * j + i) = lp(j);
+    return r;
+  };
   const double a = l(0), b = l(1), c = l(2);
-  const double ap = lp(0), bp = lp(1), cp = lp(2);
-  A->row(row) << c * ap, 0, -a * ap, c * bp, 0, -a * bp, c * cp, 0, -a * cp;
-  A->row(row + 1) << 0, c * ap, -b * ap, 0, c * bp, -b * bp, 0, c * cp, -b * cp;
+  const Row r0 = b * u(2) - c * u(1), r1 = c * u(0) - a * u(2), r2 = a * u(1) - b * u(0);
+  int largest = 0;
+  l.cwiseAbs().maxCoeff(&largest);
+  switch (largest) {
+    case 0: A->row(row) = r1, A->row(row + 1) = r2; break;  // |a| largest
+    case 1: A->row(row) = r0, A->row(row + 1) = r2; break;  // |b|
+    default: A->row(row) = r0, A->row(row + 1) = r1; break;  // |c|
+  }
 }
 
 struct ReprojectionCost {

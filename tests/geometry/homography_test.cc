@@ -89,6 +89,20 @@ TEST(HomographyFromPointsAndLines, RecoversHFromMixedCorrespondences) {
   EXPECT_THROW(HomographyFromPointsAndLines(src_p, dst_p, {src_l[0]}, {dst_l[0]}), std::invalid_argument);
 }
 
+// A line through the centroid of the points: after normalisation its c is zero, where the
+// text's two rows (which divide by c) give one constraint, not two. Three points and one
+// such line are 6 + 2 constraints for H's 8, none to spare.
+TEST(HomographyFromPointsAndLines, LinesThroughTheNormalisedOriginStillConstrain) {
+  const Eigen::Matrix3d H = KnownH();
+  const std::vector<Eigen::Vector2d> src_p = {{0, 0}, {2, 0}, {1, 3}};  // centroid (1, 1)
+  std::vector<Eigen::Vector2d> dst_p;
+  for (const auto& p : src_p) dst_p.push_back(Apply(H, p));
+  const std::vector<Line2> src_l = {Line2(0, 1, -1)};  // y = 1, through no point
+  std::vector<Line2> dst_l;
+  for (const auto& l : src_l) dst_l.push_back(H.inverse().transpose() * l);
+  EXPECT_LT(MaxRelativeError(HomographyFromPointsAndLines(src_p, dst_p, src_l, dst_l), H), 1e-6);
+}
+
 TEST(DoorWidth, RelativeWidthsAlongAWallAreProportionalToTheWorld) {
   // A 1D perspective map x = a X / (c X + d) with x(0) = 0 and vanishing point v = a / c.
   const double a = 300, c = 0.9, d = 2.0;

@@ -608,11 +608,11 @@ std::string MachineOf(const eval::Summary& s) {
 bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vector<EvalKind>& kinds,
                         std::string* html) {
   std::vector<std::vector<std::string>> rows;
-  bool any_machine = false;
+  std::vector<std::string> machines;  // each distinct one, "" for a folder that names none
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const std::string machine = MachineOf(inputs[i].summary);
-    any_machine = any_machine || !machine.empty();
     for (const SpeedRow& r : SpeedRows(inputs[i], kinds[i])) {
+      if (std::find(machines.begin(), machines.end(), machine) == machines.end()) machines.push_back(machine);
       rows.push_back({inputs[i].name, r.stage, PerSecondText(r.per_second),
                       r.wall_per_second > 0 ? PerSecondText(r.wall_per_second) : "-", r.unit,
                       r.reference.empty() ? "-" : r.reference, r.reference_source.empty() ? "-" : r.reference_source,
@@ -622,7 +622,9 @@ bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vecto
   if (rows.empty()) return false;
   std::vector<std::string> header = {"folder", "stage", "rate", "wall clock", "unit", "dissertation",
                                      "the dissertation's figure", "timing key", "machine"};
-  if (!any_machine) {
+  // One machine for every row: named once, above the table, not in a column.
+  const bool one_machine = machines.size() == 1;
+  if (one_machine) {
     header.pop_back();
     for (auto& row : rows) row.pop_back();
   }
@@ -631,7 +633,13 @@ bool AppendSpeedSection(const std::vector<ReportInput>& inputs, const std::vecto
            "milliseconds per item inverted), the baselines measured in the same run beside ours, and the "
            "dissertation's figure for the same stage where it gives one. Its figures are from Visual C++ on a "
            "1.6 GHz Dell Inspiron 700m laptop; ours from the machine that ran each eval";
-  *html += any_machine ? ".</p>\n" : " (summary.json does not name it).</p>\n";
+  if (!one_machine) {
+    *html += " (the last column).</p>\n";
+  } else if (machines.front().empty()) {
+    *html += " (summary.json does not name it).</p>\n";
+  } else {
+    *html += ": " + EscapeHtml(machines.front()) + ".</p>\n";
+  }
   AppendRows(header, rows, {}, html);
   *html += "<p class=\"note\">rate: per second as each eval times it (the door eval's "
            "<code>fps_METHOD_WxH</code>: CPU time of one thread; KLT, GRIEF and the replay step: wall-clock time); "

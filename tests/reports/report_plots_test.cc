@@ -511,6 +511,10 @@ TEST_F(ReportPlotsTest, SpeedTableOverEveryInput) {
   const std::string klt = RenderHtmlReport(Inputs({dir_ / "klt"}));
   EXPECT_NE(klt.find("<td>us_per_frame_ours</td></tr>"), std::string::npos);
   EXPECT_NE(klt.find("(summary.json does not name it)"), std::string::npos);
+  // Every folder on one machine: named once above the table, no column.
+  const std::string one = RenderHtmlReport(Inputs({dir_ / "person"}));
+  EXPECT_NE(one.find("ours from the machine that ran each eval: test box.</p>"), std::string::npos);
+  EXPECT_NE(one.find("<td>fps_kcf</td></tr>"), std::string::npos);
 }
 
 }  // namespace

@@ -22,10 +22,10 @@ eval::Shard ParseShardOption(const std::string& text) {
 void AddEvalMergeCommand(CLI::App* eval, CommandTable* table) {
   CLI::App* merge = eval->add_subcommand("merge", "Combine --shard K/N output folders into one run's");
   merge->footer(
-      "Each --in folder is the --out of one shard (eval pathfollow --sim ... --shard K/N, or "
-      "bench klt ... --shard K/N), all K of the same N and otherwise the same options. "
-      "Writes into --out the CSV files and metrics one unsharded run writes (identical); "
-      "timing comes from the shards. Spread the shards with GNU parallel or a Slurm array "
+      "Each --in folder is the --out of one shard (any eval, or bench klt, run with --shard K/N), "
+      "all K of the same N and otherwise the same options. "
+      "Writes into --out the CSV files and metrics one unsharded run writes (identical; measured "
+      "speeds aside); timing comes from the shards, and config.machine names their machines. Spread the shards with GNU parallel or a Slurm array "
       "(README, 'Scale').");
   struct Args {
     std::vector<std::string> in_dirs;

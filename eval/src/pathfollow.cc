@@ -200,13 +200,7 @@ io::TeachDatabase TeachFromLoggedRun(const fs::path& run_dir, const pathfollow::
   }
   const io::CameraInfo& cam = run.info.cameras[camera_index];
   if (run.frames.size() < 2) throw InputError(run_dir / io::kFramesCsvName, "a teach run needs at least 2 frames");
-  pathfollow::TeachOptions teach = options;
-  if (cam.model == io::CameraModel::kOmni && teach.feature_mask.empty()) {
-    // Sec. 3.4.3: "discard the bottom half of the omnidirectional donut image", the half
-    // that views the scene behind the robot (otsv/sim/omni_camera.h: rows below cy).
-    teach.feature_mask = cv::Mat(cam.height_px, cam.width_px, CV_8UC1, cv::Scalar(0));
-    teach.feature_mask.rowRange(0, std::clamp(static_cast<int>(cam.cy_px), 0, cam.height_px)).setTo(255);
-  }
+  const pathfollow::TeachOptions teach = pathfollow::TeachOptionsForCamera(options, cam);
   pathfollow::TeachBuilder builder(teach, cam.width_px, cam.height_px, run.info.rate_hz, cam.cx_px, cam.cy_px);
   for (std::size_t k = 0; k < run.frames.size(); ++k) {
     const cv::Mat gray = io::LoadFrameImage(run, k, camera_index);

@@ -72,7 +72,9 @@ Decision PathFollowCapability::Process(const Frame& frame) {
 }
 
 TeachCapability::TeachCapability(const pathfollow::TeachOptions& options, const io::CameraInfo& camera, double rate_hz)
-    : builder_(options, camera.width_px, camera.height_px, rate_hz, camera.cx_px, camera.cy_px), camera_(camera.name) {}
+    : builder_(pathfollow::TeachOptionsForCamera(options, camera), camera.width_px, camera.height_px, rate_hz,
+               camera.cx_px, camera.cy_px),
+      camera_(camera.name) {}
 
 Decision TeachCapability::Process(const Frame& frame) {
   if (!frame.odometry) throw InputError("teaching needs odometry: the source and the robot link give none");

@@ -46,17 +46,23 @@ void WriteRun(const fs::path& dir, double end_x, double end_y, bool gnss_only) {
   w.Close();
 }
 
+// A teach run ending at (10, 0), three combination replays ending 0.2 m past it (one 0.1 m
+// to each side) and one vision_only replay ending 1 m short.
+void WriteRunsFolder(const fs::path& runs, bool gnss_only) {
+  WriteRun(runs / "teach", 10.0, 0.0, gnss_only);
+  WriteRun(runs / "replays" / "combination" / "trial_00", 10.2, 0.0, gnss_only);
+  WriteRun(runs / "replays" / "combination" / "trial_01", 10.2, 0.1, gnss_only);
+  WriteRun(runs / "replays" / "combination" / "trial_02", 10.2, -0.1, gnss_only);
+  WriteRun(runs / "replays" / "vision_only" / "trial_00", 9.0, 0.0, gnss_only);
+}
+
 // Table 3.1's measures on known final positions: accuracy is the RMS distance to the taught
 // end, repeatability the spread about the mean (Sec. 3.4.4).
 TEST_F(PathfollowRunsTest, AccuracyAndRepeatabilityOfKnownFinalPositions) {
   for (bool gnss_only : {false, true}) {
     SCOPED_TRACE(gnss_only ? "GNSS" : "ground truth");
     const fs::path runs = dir_ / (gnss_only ? "gnss" : "gt");
-    WriteRun(runs / "teach", 10.0, 0.0, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_00", 10.2, 0.0, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_01", 10.2, 0.1, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_02", 10.2, -0.1, gnss_only);
-    WriteRun(runs / "replays" / "vision_only" / "trial_00", 9.0, 0.0, gnss_only);
+    WriteRunsFolder(runs, gnss_only);
     // A decisions.csv whose last state is not "finished" marks a run as not completed.
     std::ofstream(runs / "replays" / "vision_only" / "trial_00" / "decisions.csv")
         << "t_s,segment,state\n0,0,following\n1,0,stopped\n";
@@ -109,11 +115,7 @@ TEST_F(PathfollowRunsTest, ShardsAndJobsGiveOneRunsResults) {
   for (bool gnss_only : {false, true}) {
     SCOPED_TRACE(gnss_only ? "GNSS" : "ground truth");
     const fs::path runs = dir_ / (gnss_only ? "gnss" : "gt");
-    WriteRun(runs / "teach", 10.0, 0.0, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_00", 10.2, 0.0, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_01", 10.2, 0.1, gnss_only);
-    WriteRun(runs / "replays" / "combination" / "trial_02", 10.2, -0.1, gnss_only);
-    WriteRun(runs / "replays" / "vision_only" / "trial_00", 9.0, 0.0, gnss_only);
+    WriteRunsFolder(runs, gnss_only);
     WriteRun(runs / "replays" / "vision_only" / "trial_01", 9.5, 0.3, gnss_only);
     PathfollowRunsOptions o;
     o.scenario = "lab";

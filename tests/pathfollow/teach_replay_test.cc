@@ -76,6 +76,26 @@ TEST(TeachTest, BlankFirstImageAndBadFramesAreRefused) {
   EXPECT_THROW(builder.AddFrame(LabTaught().db.segments[0].first_image, 0.0, {NAN, 0, 0}), InputError);
 }
 
+// Sec. 3.4.3: an omnidirectional camera teaches from the front half of its donut only (rows
+// above cy); other cameras, and a mask given by the caller, are left as they are.
+TEST(TeachTest, OmniCameraTeachesFromTheFrontHalfOfTheDonut) {
+  io::CameraInfo omni;
+  omni.model = io::CameraModel::kOmni;
+  omni.width_px = 320;
+  omni.height_px = 240;
+  omni.cy_px = 118.5;
+  const TeachOptions o = TeachOptionsForCamera(TeachOptions{}, omni);
+  ASSERT_EQ(o.feature_mask.size(), cv::Size(320, 240));
+  EXPECT_EQ(cv::countNonZero(o.feature_mask.rowRange(0, 118)), 118 * 320);
+  EXPECT_EQ(cv::countNonZero(o.feature_mask.rowRange(118, 240)), 0);
+  io::CameraInfo pinhole = omni;
+  pinhole.model = io::CameraModel::kPinhole;
+  EXPECT_TRUE(TeachOptionsForCamera(TeachOptions{}, pinhole).feature_mask.empty());
+  TeachOptions given;
+  given.feature_mask = cv::Mat(240, 320, CV_8UC1, cv::Scalar(255));
+  EXPECT_EQ(cv::countNonZero(TeachOptionsForCamera(given, omni).feature_mask), 320 * 240);
+}
+
 // Closed loop: replay from a start 0.25 m to the side of the taught one. The funnel lane
 // pulls the robot back (Fig. 3.17, where the error halves in about 20 m): after 4.5 m the
 // error is clearly below the start offset, and the robot stops at the end.

@@ -5,6 +5,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "fakes.h"
+#include "otsv/base/error.h"
 #include "otsv/runner/pipeline.h"
 #include "sanitizer_slowdown.h"
 
@@ -274,6 +276,30 @@ TEST(PipelineTest, QuantileInterpolates) {
   EXPECT_DOUBLE_EQ(Quantile({3, 1, 2, 4}, 1.0), 4.0);
   EXPECT_DOUBLE_EQ(Quantile({5}, 0.99), 5.0);
   EXPECT_TRUE(std::isnan(Quantile({}, 0.5)));
+}
+
+// run teach with an omnidirectional camera selects features in the front half of the donut
+// only, as eval pathfollow teaches (pathfollow::TeachOptionsForCamera): a first image
+// textured only below cy offers nothing to teach from, where a pinhole camera takes it.
+TEST(TeachCapabilityTest, OmniCameraTeachesFromTheFrontHalfOnly) {
+  cv::Mat noise(120, 320, CV_8UC1);
+  cv::randu(noise, 0, 255);
+  cv::Mat image(240, 320, CV_8UC1, cv::Scalar(128));
+  noise.copyTo(image.rowRange(120, 240));
+  Frame frame;
+  frame.images = {image};
+  frame.odometry = Pose2{0, 0, 0};
+  io::CameraInfo camera;
+  camera.name = "front";
+  camera.width_px = 320;
+  camera.height_px = 240;
+  camera.cx_px = 159.5;
+  camera.cy_px = 119.5;
+  TeachCapability pinhole(pathfollow::TeachOptions{}, camera, 30.0);
+  EXPECT_NO_THROW(pinhole.Process(frame));
+  camera.model = io::CameraModel::kOmni;
+  TeachCapability omni(pathfollow::TeachOptions{}, camera, 30.0);
+  EXPECT_THROW(omni.Process(frame), InputError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -14,6 +15,14 @@ namespace {
 double WrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
 }  // namespace
+
+TeachOptions TeachOptionsForCamera(TeachOptions options, const io::CameraInfo& camera) {
+  if (camera.model == io::CameraModel::kOmni && options.feature_mask.empty()) {
+    options.feature_mask = cv::Mat(camera.height_px, camera.width_px, CV_8UC1, cv::Scalar(0));
+    options.feature_mask.rowRange(0, std::clamp(static_cast<int>(camera.cy_px), 0, camera.height_px)).setTo(255);
+  }
+  return options;
+}
 
 bool TeachOptions::Check(std::string* error) const {
   auto fail = [&](const std::string& what) {

@@ -15,6 +15,7 @@
 
 #include "otsv/base/pose.h"
 #include "otsv/image/pyramid.h"
+#include "otsv/io/logged_run.h"
 #include "otsv/io/teach_db.h"
 #include "otsv/klt/feature_selector.h"
 #include "otsv/klt/tracker.h"
@@ -40,6 +41,12 @@ struct TeachOptions {
 
   bool Check(std::string* error) const;
 };
+
+// `options` for teaching from `camera`: an omnidirectional camera's images get, when no
+// mask is given, the front half of the donut (Sec. 3.4.3: "discard the bottom half of the
+// omnidirectional donut image", the half that views the scene behind the robot; rows below
+// cy, otsv/sim/omni_camera.h). The evals and the runner both teach through this.
+TeachOptions TeachOptionsForCamera(TeachOptions options, const io::CameraInfo& camera);
 
 class TeachBuilder {
  public:

@@ -1,7 +1,7 @@
 #pragma once
 
 // Spreading an eval over a batch cluster: `--shard K/N` runs the K-th of N parts of the work
-// (trials of `eval pathfollow --sim`, images of `bench klt`), and `otsv eval merge --in
+// (trials, images, place pairs, trackers, replay runs: README, 'Scale'), and `otsv eval merge --in
 // SHARD_DIRS... --out DIR` combines the parts into what one run writes: the same metrics and
 // the same CSV files, byte for byte. Timing is the shards' (summed or taken from shard 1, as
 // MergeShards says per eval); it is measured, not reproduced.
@@ -35,10 +35,12 @@ struct Shard {
 Shard ParseShard(const std::string& text);
 
 // Combines shard output folders (each written with --shard K/N, all K of one N, the same
-// config otherwise) into out_dir. The eval is recognised from the shards' summary.json:
-// config.mode "sim" (eval pathfollow --sim) or config.source with shard_tallies.json
-// (bench klt). Throws InputError naming the folder that is missing, duplicated or does not
-// match. Returns a one-line description of what was merged.
+// config otherwise; config.shard, command, jobs and machine may differ) into out_dir. The
+// eval is recognised from the shards' state files (door_shard_state.json,
+// open_shard_state.json, runs_shard_state.json, grief_shard_state.json, shard_tallies.json)
+// or their summary.json's config. The merged config.machine names the shards' machines.
+// Throws InputError naming the folder that is missing, duplicated or does not match.
+// Returns a one-line description of what was merged.
 std::string MergeShards(const std::vector<std::filesystem::path>& shard_dirs,
                         const std::filesystem::path& out_dir);
 

@@ -191,7 +191,7 @@ Summary RunOpenDoorEval(const OpenDoorEvalOptions& o, const fs::path& out_dir) {
   std::vector<OpenBlock> blocks(static_cast<std::size_t>(pieces));
   Progress progress("eval doors --open", static_cast<std::size_t>(end - begin), o.progress);
   std::mutex progress_mutex;
-  const std::vector<std::string> failures = RunTasks(blocks.size(), o.jobs, [&](std::size_t p) {
+  RunTasksOrThrow(blocks.size(), o.jobs, [&](std::size_t p) {
     const int n = end - begin;
     const int from = begin + static_cast<int>(static_cast<long long>(n) * p / pieces);
     const int to = begin + static_cast<int>(static_cast<long long>(n) * (p + 1) / pieces);
@@ -199,10 +199,7 @@ Summary RunOpenDoorEval(const OpenDoorEvalOptions& o, const fs::path& out_dir) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress.Tick();
     });
-  }, nullptr);
-  for (const std::string& f : failures) {
-    if (!f.empty()) throw InputError("eval doors --open: " + f);
-  }
+  }, nullptr, "eval doors --open: ");
   OpenBlock all;
   for (const OpenBlock& b : blocks) {
     all.doors.Append(b.doors);

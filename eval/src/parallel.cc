@@ -6,6 +6,8 @@
 #include <mutex>
 #include <thread>
 
+#include "otsv/base/error.h"
+
 namespace otsv::eval {
 
 std::vector<std::string> RunTasks(std::size_t n, int jobs, const std::function<void(std::size_t)>& task,
@@ -32,6 +34,13 @@ std::vector<std::string> RunTasks(std::size_t n, int jobs, const std::function<v
   for (std::size_t j = 0; j < threads; ++j) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
   return errors;
+}
+
+void RunTasksOrThrow(std::size_t n, int jobs, const std::function<void(std::size_t)>& task, Progress* progress,
+                     const std::string& prefix) {
+  for (const std::string& e : RunTasks(n, jobs, task, progress)) {
+    if (!e.empty()) throw InputError(prefix + e);
+  }
 }
 
 }  // namespace otsv::eval

@@ -389,12 +389,9 @@ PathfollowResult EvaluatePathfollowRuns(const fs::path& runs_dir, const fs::path
   const std::size_t begin = o.shard.BlockBegin(items.size()), end = o.shard.BlockEnd(items.size());
   std::vector<RunMeasure> measured(end - begin);
   Progress progress("eval pathfollow --runs", measured.size(), o.progress);
-  const std::vector<std::string> failures = RunTasks(measured.size(), o.jobs, [&](std::size_t j) {
+  RunTasksOrThrow(measured.size(), o.jobs, [&](std::size_t j) {
     measured[j] = MeasureRun(items[begin + j].second, items[begin + j].first, taught);
   }, &progress);
-  for (const std::string& f : failures) {
-    if (!f.empty()) throw InputError(f);
-  }
 
   PathfollowResult result;
   result.table = Table31();

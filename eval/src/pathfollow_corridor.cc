@@ -145,7 +145,7 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
   };
   std::vector<Part> parts(mine.size());
   Progress progress("pathfollow corridor", mine.size(), o.progress);
-  const std::vector<std::string> failures = RunTasks(mine.size(), o.jobs, [&](std::size_t j) {
+  RunTasksOrThrow(mine.size(), o.jobs, [&](std::size_t j) {
       const Item& item = items[mine[j]];
       Part& part = parts[j];
       pathfollow::ReplayOptions r = o.replay;
@@ -206,10 +206,7 @@ CorridorTransitionResult RunCorridorTransitionEval(const CorridorTransitionOptio
           {"mean_abs_offset_frames", abs_offsets.empty() ? std::nan("") : mean / abs_offsets.size()},
           {"median_abs_offset_frames", Median(abs_offsets)},
           {"max_abs_offset_frames", abs_offsets.empty() ? std::nan("") : max}};
-  }, &progress);
-  for (std::size_t j = 0; j < failures.size(); ++j) {
-    if (!failures[j].empty()) throw InputError(fmt::format("corridor: {}", failures[j]));
-  }
+  }, &progress, "corridor: ");
 
   CorridorTransitionResult result;
   result.transitions = CorridorTransitionsTable();

@@ -28,6 +28,11 @@ std::vector<std::string> PersonBaselineNames() { return {"camshift", "kcf", "csr
 
 namespace {
 
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -73,8 +78,7 @@ void ScoreRuns(const std::string& sequence, const std::vector<cv::Rect2d>& truth
   for (const TrackerRun& r : runs) {
     const TrackingScores s = ScoreTracking(truth, r.boxes);
     const double fps = r.seconds > 0 ? static_cast<double>(r.boxes.size()) / r.seconds : r.fps_reported;
-    std::string key = r.name;
-    std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string key = Lower(r.name);
     (*metrics)["precision_20px_" + key] = s.precision_20px;
     (*metrics)["precision_50px_" + key] = s.precision_50px;
     (*metrics)["success_auc_" + key] = s.success_auc;
@@ -107,11 +111,6 @@ std::size_t CameraIndex(const io::LoggedRun& run, const std::string& name) {
 }
 
 std::string Brief(const CsvTable& t) { return fmt::format("{} tracker rows", t.num_rows()); }
-
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
 
 // One tracker on one sequence, scored: the unit of --jobs and --shard of --seq and --otb.
 struct ScoredPart {
@@ -153,15 +152,6 @@ void WriteTrackerTables(const std::vector<ScoredPart>& parts, const fs::path& ou
   EnsureOutputDir(out_dir);
   trackers->Write(out_dir / "trackers.csv");
   frames.Write(out_dir / "frames.csv");
-}
-
-// Runs `task` for each owned index on `jobs` threads; throws the first failure (in index order).
-template <typename Task>
-void RunOrThrow(std::size_t n, int jobs, Progress* progress, Task&& task) {
-  const std::vector<std::string> failures = RunTasks(n, jobs, task, progress);
-  for (const std::string& f : failures) {
-    if (!f.empty()) throw InputError(f);
-  }
 }
 
 bool CheckJobs(int jobs, std::string* error) {
@@ -256,7 +246,7 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
       seq_dir.filename().empty() ? seq_dir.parent_path().filename().string() : seq_dir.filename().string();
   std::vector<ScoredPart> parts(mine.size());
   Progress prog("eval person: trackers", mine.size(), o.progress);
-  RunOrThrow(mine.size(), o.jobs, &prog, [&](std::size_t j) {
+  RunTasksOrThrow(mine.size(), o.jobs, [&](std::size_t j) {
     const std::string& name = names[mine[j]];
     TrackerRun r{name, {}, 0, 0};
     if (name == "bsfs") {
@@ -279,7 +269,7 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
       r = RunBaseline(name, left, truth[0]);
     }
     parts[j] = Score(seq_name, truth, r);
-  });
+  }, &prog);
 
   PersonEvalResult result;
   result.table = TrackersTable();
@@ -358,15 +348,15 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
     std::vector<cv::Mat> bgr;
   };
   std::vector<Loaded> loaded(seq_dirs.size());
-  RunOrThrow(seq_dirs.size(), o.jobs, nullptr, [&](std::size_t s) {
+  RunTasksOrThrow(seq_dirs.size(), o.jobs, [&](std::size_t s) {
     if (!needed[s]) return;
     loaded[s].seq = datasets::ReadOtbSequence(seq_dirs[s]);
     for (const fs::path& f : loaded[s].seq.frames) loaded[s].bgr.push_back(image::ReadImage(f, image::ColorMode::kBgr));
-  });
+  }, nullptr);
 
   std::vector<ScoredPart> parts(mine.size());
   Progress prog("eval person --otb", mine.size(), o.progress);
-  RunOrThrow(mine.size(), o.jobs, &prog, [&](std::size_t j) {
+  RunTasksOrThrow(mine.size(), o.jobs, [&](std::size_t j) {
     const Item& item = items[mine[j]];
     const datasets::OtbSequence& seq = loaded[item.sequence].seq;
     const std::vector<cv::Mat>& bgr = loaded[item.sequence].bgr;
@@ -401,7 +391,7 @@ PersonEvalResult RunPersonOtbEval(const fs::path& otb_dir, const PersonOtbOption
       parts[j] = Score(seq.name, seq.ground_truth, RunBaseline(item.tracker, bgr, seq.ground_truth[0]));
     }
     parts[j].metrics["frames"] = seq.frames.size();
-  });
+  }, &prog);
 
   PersonEvalResult result;
   result.table = TrackersTable();

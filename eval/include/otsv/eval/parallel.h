@@ -19,4 +19,9 @@ namespace otsv::eval {
 std::vector<std::string> RunTasks(std::size_t n, int jobs, const std::function<void(std::size_t)>& task,
                                   Progress* progress);
 
+// RunTasks, then throws InputError(prefix + message) for the first failed task in index order
+// (all tasks have run by then).
+void RunTasksOrThrow(std::size_t n, int jobs, const std::function<void(std::size_t)>& task, Progress* progress,
+                     const std::string& prefix = "");
+
 }  // namespace otsv::eval

@@ -15,6 +15,7 @@ endif()
 option(OTSV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OTSV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(OTSV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz)" OFF)
+option(OTSV_WITH_ROS "Build the runner's ROS 1 node (Debian's roscpp; `otsv run --ros-image`, `--robot ros`)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(Dependencies)

@@ -36,16 +36,25 @@ void AddCommonFlags(CLI::App* c, RunFlags* f) {
   c->add_option("--video", o.video, "Source: a video file");
   c->add_option("--images", o.images, "Source: an image folder (file-name order)");
   c->add_option("--logged", o.logged, "Source: a logged run");
+  c->add_option("--ros-image", o.ros.image_topics,
+                "Source: a ROS sensor_msgs/Image topic; give it twice for a stereo pair (left, right). Needs a build "
+                "with -DOTSV_WITH_ROS=ON and a ROS master (ROS_MASTER_URI)");
   c->add_flag("--fast", o.fast, "Logged run or image folder: as fast as processed, not at the recorded rate");
   c->add_option("--width", o.width_px, "Image width (simulator, camera request)")->capture_default_str();
   c->add_option("--height", o.height_px, "Image height")->capture_default_str();
   c->add_option("--rate", o.rate_hz, "Frame rate of cameras and image folders, Hz")->capture_default_str();
   c->add_option("--hfov", o.hfov_deg, "Nominal horizontal field of view of a real camera, degrees")->capture_default_str();
-  c->add_option("--robot", o.robot, "sim, udp or none (default: sim with --sim, else none)")
-      ->check(CLI::IsMember({"sim", "udp", "none"}));
+  c->add_option("--robot", o.robot,
+                "sim, udp, ros (publish geometry_msgs/Twist, odometry from nav_msgs/Odometry) or none (default: sim "
+                "with --sim, else none)")
+      ->check(CLI::IsMember({"sim", "udp", "ros", "none"}));
   c->add_option("--udp-listen", o.udp.listen, "UDP: where odometry arrives (IPV4:PORT)")->capture_default_str();
   c->add_option("--udp-robot", o.udp.robot, "UDP: where commands go (IPV4:PORT)")->capture_default_str();
   c->add_option("--udp-deadline", o.udp.deadline_ms, "UDP: a command's deadline, ms")->capture_default_str();
+  c->add_option("--ros-odom", o.ros.odom_topic, "ROS: the nav_msgs/Odometry topic")->capture_default_str();
+  c->add_option("--ros-cmd-vel", o.ros.cmd_vel_topic, "ROS: the geometry_msgs/Twist topic commands go to")
+      ->capture_default_str();
+  c->add_option("--ros-node", o.ros.node_name, "ROS: the node's name")->capture_default_str();
   c->add_option("--frame-timeout", o.pipeline.frame_timeout_s, "Stop when no frame came for this long, s")
       ->capture_default_str();
   c->add_option("--odometry-timeout", o.pipeline.odometry_timeout_s, "UDP: stop on odometry older than this, s")

@@ -13,6 +13,13 @@ find_package(fmt 9 REQUIRED)                              # fmt::fmt (GCC 12 has
 find_package(Threads REQUIRED)                            # Threads::Threads
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)  # PkgConfig::OSMesa (offscreen GL)
+if(OTSV_WITH_ROS)
+  # PkgConfig::ROS; Debian's ROS 1 (roscpp 1.15) ships pkg-config files beside its catkin
+  # CMake configs, and these need no catkin workspace.
+  pkg_check_modules(ROS REQUIRED IMPORTED_TARGET roscpp sensor_msgs nav_msgs geometry_msgs)
+  # rosmaster runs the ROS tests' master (tests/runner/ros_test.cc).
+  find_program(OTSV_ROSMASTER rosmaster)
+endif()
 
 if(OTSV_BUILD_TESTS)
   find_package(GTest 1.12 REQUIRED)                       # GTest::gtest, GTest::gmock

@@ -41,6 +41,14 @@ Pose2 OffsetStart(const Pose2& start, const RunOptions& o) {
           start.theta_rad + o.start_heading_deg * std::numbers::pi / 180.0};
 }
 
+// The ROS node's options with the run's nominal camera (--hfov, --rate).
+RosOptions RosOptionsOf(const RunOptions& o) {
+  RosOptions r = o.ros;
+  r.hfov_deg = o.hfov_deg;
+  r.rate_hz = o.rate_hz;
+  return r;
+}
+
 // on_frame: see SimSourceOptions (simulator sources only).
 Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
                   std::function<void(const sim::SimSession&)> on_frame = nullptr) {
@@ -83,6 +91,8 @@ Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
     a.source = MakeLoggedRunSource(o.logged, o.fast, clock);
   } else if (!o.images.empty()) {
     a.source = MakeImageFolderSource(o.images, o.rate_hz, o.fast, o.hfov_deg, clock);
+  } else if (!o.ros.image_topics.empty()) {
+    a.source = MakeRosImageSource(RosOptionsOf(o), clock);
   } else {
     VideoSourceOptions vo;
     vo.is_file = !o.video.empty();
@@ -98,6 +108,8 @@ Assembly Assemble(const RunOptions& o, Mode mode, int max_frames,
     a.link = std::make_unique<SimRobotLink>(a.sim);
   } else if (robot == "udp") {
     a.link = std::make_unique<UdpRobotLink>(o.udp, clock);
+  } else if (robot == "ros") {
+    a.link = MakeRosRobotLink(RosOptionsOf(o), clock);
   } else {
     a.link = std::make_unique<NullRobotLink>();
   }
@@ -121,8 +133,11 @@ nlohmann::json Config(const RunOptions& o, const std::string& mode, const Assemb
                 {"rate_hz", a.sim->session().scenario().rate_hz},
                 {"camera", o.sim_camera}};
   } else {
-    c["source"] = !o.logged.empty() ? o.logged : !o.images.empty() ? o.images : !o.video.empty() ? o.video
-                                                                                                   : fmt::format("{}", fmt::join(o.cameras, ","));
+    c["source"] = !o.logged.empty()              ? o.logged
+                  : !o.images.empty()            ? o.images
+                  : !o.video.empty()             ? o.video
+                  : !o.ros.image_topics.empty() ? "ros:" + fmt::format("{}", fmt::join(o.ros.image_topics, ","))
+                                                 : fmt::format("{}", fmt::join(o.cameras, ","));
   }
   if (!o.teach.empty()) c["teach"] = o.teach.string();
   return c;
@@ -204,12 +219,20 @@ bool RunOptions::Check(std::string* error) const {
     if (error != nullptr) *error = what;
     return false;
   };
-  const int sources = !sim_scenario.empty() + !cameras.empty() + !video.empty() + !images.empty() + !logged.empty();
-  if (sources != 1) return fail("give exactly one source: --sim, --camera, --video, --images or --logged");
+  const int sources = !sim_scenario.empty() + !cameras.empty() + !video.empty() + !images.empty() + !logged.empty() +
+                      !ros.image_topics.empty();
+  if (sources != 1) return fail("give exactly one source: --sim, --camera, --video, --images, --logged or --ros-image");
   if (cameras.size() > 2) return fail("at most two cameras (--camera, --camera2)");
-  if (!robot.empty() && robot != "sim" && robot != "udp" && robot != "none") return fail("--robot must be sim, udp or none");
+  if (!robot.empty() && robot != "sim" && robot != "udp" && robot != "ros" && robot != "none") {
+    return fail("--robot must be sim, udp, ros or none");
+  }
+  const bool uses_ros = robot == "ros" || !ros.image_topics.empty();
+  if (uses_ros && !RosAvailable()) {
+    return fail("--ros-image and --robot ros need a build with the ROS node (cmake -DOTSV_WITH_ROS=ON)");
+  }
+  if (uses_ros && !ros.Check(error)) return false;
   if (robot == "sim" && sim_scenario.empty()) return fail("--robot sim needs --sim SCENARIO");
-  if (!sim_scenario.empty() && (robot == "udp" || robot == "none")) {
+  if (!sim_scenario.empty() && (robot == "udp" || robot == "ros" || robot == "none")) {
     return fail("the simulator is its own robot: --robot sim (or leave --robot out)");
   }
   if (out.empty()) return fail("--out is required");

@@ -22,7 +22,8 @@ class CliRunTest : public otsv::testing::TempDirTest {
     std::string out, err;
   };
   Result Run(const std::string& args) {
-    const std::string cmd = std::string(OTSV_BINARY) + " " + args + " > " + (dir_ / "out.txt").string() + " 2> " +
+    // A ROS master nobody runs (port 9, discard), so no test finds a real one.
+    const std::string cmd = "ROS_MASTER_URI=http://127.0.0.1:9 " + std::string(OTSV_BINARY) + " " + args + " > " + (dir_ / "out.txt").string() + " 2> " +
                             (dir_ / "err.txt").string();
     const int status = std::system(cmd.c_str());
     return {WEXITSTATUS(status), otsv::testing::ReadAll(dir_ / "out.txt"), otsv::testing::ReadAll(dir_ / "err.txt")};
@@ -48,6 +49,22 @@ TEST_F(CliRunTest, UsageAndInputErrors) {
   r = Run("run teach --logged " + dir_.string() + " --udp-listen nowhere --robot udp --out " + (dir_ / "x").string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--udp-listen: 'nowhere' is not IPV4:PORT"), std::string::npos) << r.err;
+}
+
+// The ROS source and robot: a build without the node says how to get it (a usage error);
+// a build with it and no master names the master's URI (an input error) and writes nothing.
+TEST_F(CliRunTest, RosNeedsTheRosBuildAndAMaster) {
+  const fs::path out = dir_ / "ros_run";
+  const Result r = Run("run doors --ros-image /camera/image_raw --robot ros --out " + out.string() +
+                       " --ros-node otsv_cli_test");
+#ifdef OTSV_WITH_ROS_BUILD
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("no ROS master answers at http://127.0.0.1:9"), std::string::npos) << r.err;
+#else
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("-DOTSV_WITH_ROS=ON"), std::string::npos) << r.err;
+#endif
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(CliRunTest, ShortTeachAndReplayInTheSimulator) {

@@ -15,13 +15,14 @@
 #include "otsv/pathfollow/teach.h"
 #include "otsv/person/bsfs.h"
 #include "otsv/runner/pipeline.h"
+#include "otsv/runner/ros.h"
 #include "otsv/runner/udp.h"
 #include "otsv/sim/person.h"
 
 namespace otsv::runner {
 
 struct RunOptions {
-  // The source: exactly one of sim_scenario, cameras, video, images, logged.
+  // The source: exactly one of sim_scenario, cameras, video, images, logged, ros.image_topics.
   std::string sim_scenario;
   std::uint32_t seed = 1;        // the scenario's seed (its world), as `eval pathfollow --seed`
   std::int64_t sim_seed = -1;    // the session's (noise, light); -1: teach: seed, replay:
@@ -42,9 +43,12 @@ struct RunOptions {
   int width_px = 320, height_px = 240;
   double rate_hz = 30.0;
   double hfov_deg = 60.0;
-  // "sim", "udp" or "none"; empty: "sim" with a simulator source, else "none".
+  // "sim", "udp", "ros" or "none"; empty: "sim" with a simulator source, else "none".
   std::string robot;
   UdpLinkOptions udp;
+  // The ROS node (otsv/runner/ros.h): the image topics of the source, the odometry and
+  // cmd_vel topics of `--robot ros`. Its hfov and rate are this struct's.
+  RosOptions ros;
   PipelineOptions pipeline;
   std::filesystem::path out;
   std::filesystem::path teach;  // replay: a teach run folder holding teach.db, or the file

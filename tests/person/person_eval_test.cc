@@ -113,5 +113,27 @@ TEST_F(PersonEvalTest, StoredOtbResultsReproduceTheReadmeFigures) {
   EXPECT_GT(ReadSummary(dir_ / "merged" / "summary.json").timing.value("fps_bsfs_mono", 0.0), 0.0);
 }
 
+// Sec. 4.5's one failure, in the closed loop of `eval person --sim` (trial 1: a white,
+// untextured shirt, 0.8 m/s): the person stands facing the robot, turns round and walks
+// away from the stopped robot. The untextured back has features only at its sides and on
+// the head; with re-acquisition's gap scaled by the disparity BSFS finds them again and
+// follows (the first 12 s); with the segmentation's fixed 18 px gap it does not, and the
+// person is too far after 6.5 s (the README's table before this change).
+TEST_F(PersonEvalTest, ThePersonWalkingAwayFromTheStoppedRobotIsFoundAgain) {
+  PersonSimOptions o;
+  o.trials = 2;
+  o.shard = {1, 2};  // trial 1 only (0-based index 1 of 2)
+  o.duration_s = 12.0;
+  const PersonEvalResult scaled = RunPersonSimEval(o, dir_ / "scaled");
+  o.bsfs.reacquire_gap_per_disparity = 0.0;
+  const PersonEvalResult fixed = RunPersonSimEval(o, dir_ / "fixed");
+  const auto& a = scaled.summary.metrics.at("per_trial").at(0);
+  const auto& b = fixed.summary.metrics.at("per_trial").at(0);
+  ASSERT_EQ(a.at("trial").get<int>(), 1);
+  EXPECT_EQ(scaled.summary.metrics.at("trials_succeeded").get<int>(), 1) << a.dump();
+  EXPECT_EQ(fixed.summary.metrics.at("trials_succeeded").get<int>(), 0) << b.dump();
+  EXPECT_LT(b.at("time_followed_s").get<double>(), 8.0) << b.dump();
+}
+
 }  // namespace
 }  // namespace otsv::eval

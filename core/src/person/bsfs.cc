@@ -35,6 +35,7 @@ bool BsfsOptions::Check(std::string* error) const {
   }
   if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
   if (disparity_prior_frames < 0) return fail("disparity_prior_frames must be >= 0");
+  if (!(reacquire_gap_per_disparity >= 0)) return fail("reacquire_gap_per_disparity must be >= 0");
   if (!(top_up_max_share >= 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share and top_up_reach_px must be >= 0");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (use_face && !face.Check(error)) return false;
@@ -269,7 +270,7 @@ void BsfsTracker::DetectStep() {
         StartTracking(std::move(person), box);
         return;
       }
-      mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
+          mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
       if (Reacquire()) return;
     }
   }
@@ -295,7 +296,8 @@ bool BsfsTracker::Reacquire() {
     xs.push_back(f.pt.x);
   }
   std::vector<Feature> person;
-  for (int k : LargestHorizontalComponent(xs, options_.segmentation.component_gap_px)) {
+  const double gap = std::max(options_.segmentation.component_gap_px, options_.reacquire_gap_per_disparity * *person_d_);
+  for (int k : LargestHorizontalComponent(xs, gap)) {
     person.push_back(detection_[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])]);
   }
   // Fewer than detection needs suffice: the prior (disparity, position) is strong, and

@@ -69,6 +69,15 @@ struct BsfsOptions {
   int reacquire_frames = 90;
   double reacquire_radius_px = 60.0;
   double reacquire_gate_fraction = 0.5;  // |d - d~| <= this * d~
+  // Re-acquisition joins the gated features along the horizontal axis with a gap of this
+  // many px per px of d~ (at least the segmentation's component_gap_px). An untextured
+  // shirt has features only at its sides and on the head, as far apart as the torso is
+  // wide: about 0.45 m, which on the 5.5 cm rig is 0.45 / 0.055 = 8.2 px per px of
+  // disparity (width / depth = d / baseline). The fixed 18 px gap split a near person in
+  // two, and a person walking away from the stopped robot was not found again (Sec. 4.5's
+  // one failure). 5 px per px bridges 0.6 torso widths. Detection's step 3 keeps the fixed
+  // gap: a wider one there cost precision on the background-coloured shirt.
+  double reacquire_gap_per_disparity = 5.0;
   // Ours: detection gates by the person's disparity d~ (step 1 of Sec. 4.3) only within this
   // many frames of d~'s last update (by the tracker or a face). After that d~ is stale (a
   // person walking away from a stopped robot leaves it within a second) and detection

@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <mutex>
-#include <shared_mutex>
 #include <stdexcept>
 #include <string>
 
@@ -19,12 +18,17 @@ struct Renderer::Context {
 };
 
 namespace {
-// OSMesa contexts are created, filled with textures and destroyed under an exclusive lock,
-// and render under a shared one: renderers in different threads (parallel eval trials)
-// crashed inside libOSMesa when one thread tore its context down while another rendered
-// (llvmpipe keeps state shared by all contexts). Renders still run in parallel.
-std::shared_mutex& ContextLifetimeMutex() {
-  static std::shared_mutex m;
+// Every call into OSMesa holds this lock, so that no two threads are inside Mesa at once
+// (llvmpipe keeps state shared by all contexts, and its own rasterizer threads still work
+// in parallel within a call). Renderers in different threads (parallel eval trials) crashed
+// inside libOSMesa when one thread tore its context down while another rendered; with
+// contexts created and destroyed under an exclusive lock and renders under a shared one,
+// two renders drawing at once still crashed, rarely: a SIGSEGV in Mesa's immediate-mode
+// draw (glEnd from DrawQuads) in one thread while the other waited on a mutex inside the
+// same Mesa path (core dump of `eval person --sim person_follow --trials 10 --duration-s
+// 300 --jobs 2`, which crashed in 3 of 6 runs before this). Renders are now exclusive too.
+std::mutex& MesaMutex() {
+  static std::mutex m;
   return m;
 }
 
@@ -57,7 +61,7 @@ std::array<double, 16> GlProjectionFromPinhole(const PinholeCamera& c, double n,
 Renderer::Renderer(int width_px, int height_px)
     : width_(width_px), height_(height_px), context_(std::make_unique<Context>()) {
   if (width_px < 1 || height_px < 1) throw std::runtime_error("renderer: bad image size");
-  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  std::lock_guard<std::mutex> lock(MesaMutex());
   const ReleaseCurrentOnExit release;
   // 8 stencil bits for the floor's pixels when it reflects (set_floor_reflectivity).
   context_->ctx = OSMesaCreateContextExt(OSMESA_BGRA, 24, 8, 0, nullptr);
@@ -80,7 +84,7 @@ Renderer::Renderer(int width_px, int height_px)
 }
 
 Renderer::~Renderer() {
-  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  std::lock_guard<std::mutex> lock(MesaMutex());
   if (context_ != nullptr && context_->ctx != nullptr) {
     OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
     if (scene_list_ != 0) glDeleteLists(scene_list_, 1);
@@ -103,7 +107,7 @@ int Renderer::AddTexture(const cv::Mat& image) {
   } else {
     bgr = image.isContinuous() ? image : image.clone();
   }
-  std::unique_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  std::lock_guard<std::mutex> lock(MesaMutex());
   const ReleaseCurrentOnExit release;
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   GLuint id = 0;
@@ -209,7 +213,7 @@ void Renderer::CompileScene() {
 cv::Mat Renderer::Render(const Eigen::Isometry3d& world_from_camera, const PinholeCamera& camera,
                          double near_m, double far_m) {
   CV_Assert(camera.width_px == width_ && camera.height_px == height_);
-  std::shared_lock<std::shared_mutex> lock(ContextLifetimeMutex());
+  std::lock_guard<std::mutex> lock(MesaMutex());
   const ReleaseCurrentOnExit release;
   OSMesaMakeCurrent(context_->ctx, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   if (scene_dirty_) CompileScene();

@@ -7,7 +7,9 @@
 // model onto OpenGL's matrices exactly (see renderer.cc), so that a rendered point lands
 // where PinholeCamera::Project puts it.
 //
-// One Renderer owns one OSMesa context and must be used from one thread at a time.
+// One Renderer owns one OSMesa context and must be used from one thread at a time. Renderers
+// in different threads may be used at once: their calls into OSMesa take turns under one
+// process-wide lock (Mesa crashed when two contexts drew at once; renderer.cc).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -77,6 +77,43 @@ TEST_F(BsfsSimTest, TracksFromTheFirstBoxWithoutTheFace) {
   EXPECT_GE(centred, static_cast<int>(0.9 * (run_.frames.size() - 1)));
 }
 
+// The box from the person's geometry (BsfsOptions::box_from_geometry), on the white-shirt
+// sequence of `otsv sim person --seed 1` (the README's open-loop table) with no initial
+// box: BSFS starts from the face at frame 0, loses the person when they turn round at
+// frame 78 and finds the body again. With the geometry learnt from the face, the
+// re-detected box has the person's size and place (centre within 20 px in 0.97 of the
+// frames); without it, the box of the features' extent and median flow sits off the
+// body (within 20 px in none: 0.000 in the README before the change).
+TEST(BsfsGeometryTest, TheReDetectedBoxHasThePersonsSizeAndPlace) {
+  if (!std::filesystem::exists(DefaultFaceCascadePath())) GTEST_SKIP() << "opencv-data is not installed";
+  const std::filesystem::path dir = testing::MakeTempDir("bsfs_geometry");
+  sim::PersonSequenceOptions so;  // seed 1: white shirt, 0.8 m/s, 300 frames
+  sim::WritePersonSequence(so, dir / "seq");
+  const io::LoggedRun run = io::ReadLoggedRun(dir / "seq");
+  const std::vector<sim::PersonCsvRow> rows = sim::ReadPersonCsv(dir / "seq" / "person.csv");
+  auto centred_share = [&](bool geometry) {
+    BsfsOptions o;
+    o.box_from_geometry = geometry;
+    BsfsTracker bsfs(o);
+    int centred = 0, frames = 0;
+    for (std::size_t k = 0; k < run.frames.size(); ++k) {
+      const BsfsFrame f = bsfs.Process(io::LoadFrameImage(run, k, 0), io::LoadFrameImage(run, k, 1));
+      if (k < 100) continue;  // after the re-detection
+      ++frames;
+      if (!f.track.found) continue;
+      const cv::Rect2d& gt = rows[k].box_left;
+      const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
+      const double ey = f.track.box.y + 0.5 * f.track.box.height - (gt.y + 0.5 * gt.height);
+      centred += std::hypot(ex, ey) <= 20.0;
+    }
+    return static_cast<double>(centred) / frames;
+  };
+  const double with = centred_share(true), without = centred_share(false);
+  EXPECT_GE(with, 0.9);
+  EXPECT_LE(without, 0.1);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BsfsInputTest, ImagesOfDifferentSizesAreAClearError) {
   BsfsOptions o;
   o.use_face = false;

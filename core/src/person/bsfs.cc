@@ -38,6 +38,9 @@ bool BsfsOptions::Check(std::string* error) const {
   if (!(reacquire_gap_per_disparity >= 0)) return fail("reacquire_gap_per_disparity must be >= 0");
   if (!(top_up_max_share >= 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share and top_up_reach_px must be >= 0");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
+  if (!(horizon_row_fraction >= 0 && horizon_row_fraction <= 1) || !(box_aspect > 0)) {
+    return fail("horizon_row_fraction must be in [0, 1] and box_aspect > 0");
+  }
   if (use_face && !face.Check(error)) return false;
   return true;
 }
@@ -217,6 +220,7 @@ void BsfsTracker::ApplyFace() {
       const cv::Rect2d box = *body_box_;
       StartTracking(std::move(agree), box);
       face_started_ = true;
+      if (stereo_input_) LearnGeometry(box, best->y, *person_d_);  // the head's top: the face's
     }
   }
 }
@@ -314,9 +318,11 @@ cv::Rect2d BsfsTracker::RedetectedBox(const std::vector<Feature>& person) const 
   // Found again after a loss: the last box, scaled by the disparity (size is inversely
   // proportional to depth), at the features' horizontal centre and the last box's
   // vertical one. Features rarely cover the whole body, so their extent alone is small.
+  const double cx = extent.x + 0.5 * extent.width;
+  if (geometry_known_) return GeometricBox(cx, MedianDisparity(person));
   const double s = std::clamp(MedianDisparity(person) / box_d_, 0.25, 4.0);
   const double w = s * box_size_.width, h = s * box_size_.height;
-  const double cx = extent.x + 0.5 * extent.width, cy = box_.y + 0.5 * box_.height;
+  const double cy = box_.y + 0.5 * box_.height;
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};
 }
 
@@ -402,9 +408,13 @@ void BsfsTracker::TrackStep() {
       // person's disparity, and median flow alone drifts as features slide off the body.
       cx = extent.x + 0.5 * extent.width;
     }
-    const double s = stereo_input_ && box_d_ > 0 ? std::clamp(*person_d_ / box_d_, 0.25, 4.0) : 1.0;
-    box_ = cv::Rect2d(cx - 0.5 * s * box_size_.width, cy - 0.5 * s * box_size_.height, s * box_size_.width,
-                      s * box_size_.height);
+    if (stereo_input_ && geometry_known_ && *person_d_ > 0) {
+      box_ = GeometricBox(cx, *person_d_);
+    } else {
+      const double s = stereo_input_ && box_d_ > 0 ? std::clamp(*person_d_ / box_d_, 0.25, 4.0) : 1.0;
+      box_ = cv::Rect2d(cx - 0.5 * s * box_size_.width, cy - 0.5 * s * box_size_.height, s * box_size_.width,
+                        s * box_size_.height);
+    }
   }
   const cv::Rect2d box = box_;
   person_x_ = box.x + 0.5 * box.width;
@@ -510,6 +520,25 @@ void BsfsTracker::InitializeFrom(const cv::Rect2d& box) {
     return;
   }
   StartTracking(std::move(feats), box);
+  if (stereo_input_) LearnGeometry(box, box.y, *person_d_);
+}
+
+void BsfsTracker::LearnGeometry(const cv::Rect2d& box, double top, double d) {
+  if (!options_.box_from_geometry || !(d > 0) || box.width <= 0) return;
+  const double horizon = options_.horizon_row_fraction * gray_left_.rows;
+  const bool cut_off = box.y + box.height >= gray_left_.rows - 1;
+  const double height = cut_off ? std::max(box.y + box.height - top, options_.box_aspect * box.width)
+                                : box.y + box.height - top;
+  width_per_d_ = box.width / d;
+  height_per_d_ = height / d;
+  top_per_d_ = (horizon - top) / d;
+  geometry_known_ = true;
+}
+
+cv::Rect2d BsfsTracker::GeometricBox(double cx, double d) const {
+  const double horizon = options_.horizon_row_fraction * gray_left_.rows;
+  const double w = width_per_d_ * d, h = height_per_d_ * d;
+  return {cx - 0.5 * w, horizon - top_per_d_ * d, w, h};
 }
 
 }  // namespace otsv::person

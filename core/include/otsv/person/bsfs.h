@@ -116,6 +116,19 @@ struct BsfsOptions {
   bool use_face = true;
   int face_interval = 10;  // frames ("applied at constant intervals")
   FaceDetectorOptions face;
+  // Ours: the box from the person's geometry. A person standing on a flat floor, seen by a
+  // level camera, has image width and height proportional to the disparity d (both to
+  // 1 / depth) and a head top at horizon - k d: from the box the track starts from (the
+  // given box of Initialize, or below a face: the face's top) the three coefficients are
+  // learnt once, and while tracking and on re-detection the box's size and vertical place
+  // come from them and d; only its horizontal centre from the features. Without it the box
+  // follows the features' median flow vertically and slides down an untextured shirt.
+  // horizon_row_fraction: the horizon's image row as a share of the height (0.5: a level
+  // camera). A start box reaching the image's bottom is taken to be cut off there: its full
+  // height is box_aspect times its width (a standing person's box with the arms in).
+  bool box_from_geometry = true;
+  double horizon_row_fraction = 0.5;
+  double box_aspect = 2.0;
   // The box reported around the person's features: the trimmed extent (these quantiles)
   // widened by a margin in pixels.
   double box_quantile = 0.05;
@@ -216,6 +229,12 @@ class BsfsTracker {
   cv::Rect2d box_;
   cv::Size2d box_size_;
   double box_d_ = 0.0;
+  // box_from_geometry: width, height and head depth below the horizon per px of disparity.
+  bool geometry_known_ = false;
+  double width_per_d_ = 0.0, height_per_d_ = 0.0, top_per_d_ = 0.0;
+  void LearnGeometry(const cv::Rect2d& box, double top, double d);
+  // The box of the person at disparity d with its horizontal centre at cx.
+  cv::Rect2d GeometricBox(double cx, double d) const;
   // Scratch.
   std::vector<StereoMatch> matches_;
   std::vector<klt::TrackResult> track_results_;

@@ -195,7 +195,6 @@ class RosImageSource : public Source {
 
   RosOptions options_;
   const Clock* clock_;
-  std::vector<ros::Subscriber> subscribers_;
   std::mutex mutex_;
   std::condition_variable ready_;
   std::optional<Pending> pending_;  // the newest frame not read yet
@@ -204,6 +203,9 @@ class RosImageSource : public Source {
   std::vector<io::CameraInfo> cameras_;
   double first_stamp_s_ = 0.0;
   std::int64_t start_ns_ = 0;
+  // Last, so that it goes first when the constructor throws: no callback runs once the
+  // subscribers are gone, and none may find the members above destroyed.
+  std::vector<ros::Subscriber> subscribers_;
 };
 
 class RosRobotLink : public RobotLink {
@@ -265,10 +267,10 @@ class RosRobotLink : public RobotLink {
 
   const Clock* clock_;
   ros::Publisher publisher_;
-  ros::Subscriber subscriber_;
   mutable std::mutex mutex_;
   std::optional<OdometryReading> latest_;
   std::atomic<std::int64_t> sent_{0}, received_{0}, rejected_{0};
+  ros::Subscriber subscriber_;  // last: see RosImageSource::subscribers_
 };
 
 }  // namespace

@@ -274,7 +274,7 @@ void BsfsTracker::DetectStep() {
         StartTracking(std::move(person), box);
         return;
       }
-          mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
+      mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
       if (Reacquire()) return;
     }
   }
@@ -315,12 +315,14 @@ bool BsfsTracker::Reacquire() {
 cv::Rect2d BsfsTracker::RedetectedBox(const std::vector<Feature>& person) const {
   const cv::Rect2d extent = BoxOf(person);
   if (!(box_d_ > 0) || box_size_.area() <= 0 || !stereo_input_) return extent;
-  // Found again after a loss: the last box, scaled by the disparity (size is inversely
-  // proportional to depth), at the features' horizontal centre and the last box's
-  // vertical one. Features rarely cover the whole body, so their extent alone is small.
+  // Found again after a loss: at the features' horizontal centre, the box of the person's
+  // geometry at their disparity; without it, the last box scaled by the disparity (size is
+  // inversely proportional to depth) at the last box's vertical centre. Features rarely
+  // cover the whole body, so their extent alone is small.
   const double cx = extent.x + 0.5 * extent.width;
-  if (geometry_known_) return GeometricBox(cx, MedianDisparity(person));
-  const double s = std::clamp(MedianDisparity(person) / box_d_, 0.25, 4.0);
+  const double d = MedianDisparity(person);
+  if (geometry_known_ && d > 0) return GeometricBox(cx, d);
+  const double s = std::clamp(d / box_d_, 0.25, 4.0);
   const double w = s * box_size_.width, h = s * box_size_.height;
   const double cy = box_.y + 0.5 * box_.height;
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};

@@ -22,6 +22,7 @@ struct PersonArgs {
   std::string baselines = "camshift,kcf,csrt";
   std::string shard;
   bool no_face = false;
+  bool colour_check = false;
   bool quiet = false;
 };
 
@@ -53,6 +54,7 @@ int RunPerson(const PersonArgs& a) {
   } else {
     person::BsfsOptions bsfs;
     bsfs.use_face = !a.no_face;
+    bsfs.colour_check = a.colour_check;
     bsfs.face.cascade_path = a.cascade;
     if (bsfs.use_face && a.cascade.empty()) throw UsageError("--cascade: the face cascade path is empty");
     if (!a.seq_dir.empty()) {
@@ -113,6 +115,8 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--baselines", a->baselines, "--seq, --otb: comma-separated OpenCV trackers (empty: none)")
       ->capture_default_str();
   cmd->add_flag("--no-face", a->no_face, "BSFS without the face detector");
+  cmd->add_flag("--colour-check", a->colour_check,
+                "BSFS with the shirt's colour as a check of identity (BsfsOptions::colour_check; off by default)");
   cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
   table->Add(cmd, [a] { return RunPerson(*a); });
 }

@@ -46,5 +46,20 @@ TEST(SegmentationTest, LargestHorizontalComponent) {
   EXPECT_TRUE(LargestHorizontalComponent({}, 5.0).empty());
 }
 
+TEST(SegmentationTest, HorizontalComponentsLargestFirst) {
+  // Three groups: {10, 15, 22} (3), {100, 105, 110, 118} (4), {200} (1).
+  const std::vector<double> xs = {10, 15, 100, 22, 105, 200, 110, 118};
+  const std::vector<std::vector<int>> c = HorizontalComponents(xs, 10.0);
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0], (std::vector<int>{2, 4, 6, 7}));
+  EXPECT_EQ(c[1], (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(c[2], (std::vector<int>{5}));
+  // Equal sizes: the leftmost first.
+  const std::vector<std::vector<int>> e = HorizontalComponents(std::vector<double>{50, 0, 52, 2}, 5.0);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0], (std::vector<int>{1, 3}));
+  EXPECT_TRUE(HorizontalComponents({}, 5.0).empty());
+}
+
 }  // namespace
 }  // namespace otsv::person

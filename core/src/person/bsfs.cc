@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "otsv/base/error.h"
@@ -40,6 +41,12 @@ bool BsfsOptions::Check(std::string* error) const {
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (!(horizon_row_fraction >= 0 && horizon_row_fraction <= 1) || !(box_aspect > 0)) {
     return fail("horizon_row_fraction must be in [0, 1] and box_aspect > 0");
+  }
+  if (established_age_frames < 0 || !(reacquire_radius_growth_px >= 0)) {
+    return fail("established_age_frames and reacquire_radius_growth_px must be >= 0");
+  }
+  if (colour_check && (!(colour_max_distance > 0 && colour_max_distance <= 1) || colour_interval < 1 || colour_misses < 1)) {
+    return fail("colour_max_distance must be in (0, 1], colour_interval and colour_misses >= 1");
   }
   if (use_face && !face.Check(error)) return false;
   return true;
@@ -78,6 +85,7 @@ BsfsTracker::~BsfsTracker() = default;
 
 void BsfsTracker::Prepare(const cv::Mat& left, const cv::Mat* right) {
   ToGray(left, &gray_left_, "left");
+  left_bgr_ = left.channels() == 3 ? left : cv::Mat();
   if (right != nullptr) {
     ToGray(*right, &gray_right_, "right");
     if (left.size() != right->size()) {
@@ -139,7 +147,7 @@ void BsfsTracker::TrackTemporal(std::vector<Feature>* features, std::vector<Feat
   std::vector<Feature> moved, before;
   for (std::size_t i = 0; i < features->size(); ++i) {
     if (track_results_[i].status != klt::TrackStatus::kTracked) continue;
-    moved.push_back({track_results_[i].pt, 0.0f});
+    moved.push_back({track_results_[i].pt, 0.0f, (*features)[i].age + 1});
     before.push_back((*features)[i]);
     index.push_back(static_cast<int>(i));
   }
@@ -202,6 +210,10 @@ void BsfsTracker::ApplyFace() {
   }
   face_seen_ = true;
   body_box_ = face_->BodyBox(*best, gray_left_.size());
+  if (body_box_->area() > 0 && !ColourAgrees(*body_box_)) {
+    body_box_.reset();  // the shirt below the face is not the person's: another person's face
+    return;
+  }
   if (mode_ != Mode::kTracking && body_box_->area() > 0) {
     // Initialisation from the face (Sec. 4.3): the body below it gives the person's
     // disparity; when enough of its features agree on it, tracking starts from them.
@@ -221,6 +233,7 @@ void BsfsTracker::ApplyFace() {
       StartTracking(std::move(agree), box);
       face_started_ = true;
       if (stereo_input_) LearnGeometry(box, best->y, *person_d_);  // the head's top: the face's
+      if (colour_model_.empty()) LearnColour();
     }
   }
 }
@@ -271,8 +284,10 @@ void BsfsTracker::DetectStep() {
       }
       if (static_cast<int>(person.size()) >= options_.detect_min_features) {
         const cv::Rect2d box = RedetectedBox(person);
-        StartTracking(std::move(person), box);
-        return;
+        if (ColourAgrees(box)) {
+          StartTracking(std::move(person), box);
+          return;
+        }
       }
       mode_ = person.size() >= 3 ? Mode::kWaiting : Mode::kDetection;
       if (Reacquire()) return;
@@ -290,26 +305,35 @@ bool BsfsTracker::Reacquire() {
     return false;
   }
   // The gate is wide: a person walking away from the stopped robot changes disparity fast.
+  const double radius =
+      options_.reacquire_radius_px + (ColourKnown() ? options_.reacquire_radius_growth_px * (frame_ - lost_frame_) : 0.0);
   std::vector<double> xs;
   std::vector<int> near;
   for (int i = 0; i < static_cast<int>(detection_.size()); ++i) {
     const Feature& f = detection_[static_cast<std::size_t>(i)];
     if (std::abs(f.d - *person_d_) > options_.reacquire_gate_fraction * *person_d_) continue;
-    if (std::abs(f.pt.x - person_x_) > options_.reacquire_radius_px) continue;
+    if (std::abs(f.pt.x - person_x_) > radius) continue;
     near.push_back(i);
     xs.push_back(f.pt.x);
   }
-  std::vector<Feature> person;
   const double gap = std::max(options_.segmentation.component_gap_px, options_.reacquire_gap_per_disparity * *person_d_);
-  for (int k : LargestHorizontalComponent(xs, gap)) {
-    person.push_back(detection_[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])]);
+  for (const std::vector<int>& component : HorizontalComponents(xs, gap)) {
+    // Fewer than detection needs suffice: the prior (disparity, position) is strong, and
+    // top_up renews the features at once.
+    if (static_cast<int>(component.size()) < options_.track_min_features) return false;
+    std::vector<Feature> person;
+    for (int k : component) person.push_back(detection_[static_cast<std::size_t>(near[static_cast<std::size_t>(k)])]);
+    // The largest group first; with the colour check, the first whose colour agrees
+    // (another walker beside the person may form a larger group).
+    cv::Rect2d box = RedetectedBox(person);
+    if (!ColourAgrees(box) && !PlaceByColour(&person, &box)) {
+      if (!ColourKnown()) return false;
+      continue;
+    }
+    StartTracking(std::move(person), box);
+    return true;
   }
-  // Fewer than detection needs suffice: the prior (disparity, position) is strong, and
-  // top_up renews the features at once.
-  if (static_cast<int>(person.size()) < options_.track_min_features) return false;
-  const cv::Rect2d box = RedetectedBox(person);
-  StartTracking(std::move(person), box);
-  return true;
+  return false;
 }
 
 cv::Rect2d BsfsTracker::RedetectedBox(const std::vector<Feature>& person) const {
@@ -396,12 +420,21 @@ void BsfsTracker::TrackStep() {
     ResetDetection();
     return;
   }
+  // d~ and the box's centre from the established features when enough are left.
+  std::vector<Feature> established;
+  if (stereo_input_ && options_.established_age_frames > 0) {
+    for (const Feature& f : person_) {
+      if (f.age >= options_.established_age_frames) established.push_back(f);
+    }
+  }
+  const std::vector<Feature>& basis =
+      static_cast<int>(established.size()) >= options_.track_min_features ? established : person_;
   if (stereo_input_) {
-    person_d_ = MedianDisparity(person_);
+    person_d_ = MedianDisparity(basis);
     person_d_frame_ = frame_;
   }
   // The kept features' trimmed extent: the box's horizontal centre and the top-up's reach.
-  const cv::Rect2d extent = BoxOf(person_);
+  const cv::Rect2d extent = BoxOf(basis);
   {
     double cx = box_.x + 0.5 * box_.width + Quantile(dx, 0.5);
     const double cy = box_.y + 0.5 * box_.height + Quantile(dy, 0.5);
@@ -418,6 +451,7 @@ void BsfsTracker::TrackStep() {
                         s * box_size_.height);
     }
   }
+  if (ColourLost()) return;
   const cv::Rect2d box = box_;
   person_x_ = box.x + 0.5 * box.width;
   if (options_.top_up && frame_ % options_.top_up_interval == 0 &&
@@ -523,6 +557,97 @@ void BsfsTracker::InitializeFrom(const cv::Rect2d& box) {
   }
   StartTracking(std::move(feats), box);
   if (stereo_input_) LearnGeometry(box, box.y, *person_d_);
+  LearnColour();
+}
+
+cv::Mat BsfsTracker::TorsoHistogram(const cv::Rect2d& b) const {
+  if (left_bgr_.empty()) return {};
+  const cv::Rect r = cv::Rect(cv::Rect2d(b.x + 0.25 * b.width, b.y + 0.22 * b.height, 0.5 * b.width, 0.25 * b.height)) &
+                     cv::Rect(0, 0, left_bgr_.cols, left_bgr_.rows);
+  if (r.area() < 20) return {};
+  cv::Mat hsv;
+  cv::cvtColor(left_bgr_(r), hsv, cv::COLOR_BGR2HSV);  // H 0..179, S and V 0..255
+  constexpr int kHue = 16, kSat = 3, kGrey = 4, kMinSat = 40;
+  cv::Mat h = cv::Mat::zeros(1, kHue * kSat + kGrey, CV_32F);
+  for (int y = 0; y < hsv.rows; ++y) {
+    for (int x = 0; x < hsv.cols; ++x) {
+      const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+      const int bin = p[1] < kMinSat ? kHue * kSat + std::min(kGrey - 1, p[2] * kGrey / 256)
+                                     : std::min(kHue - 1, p[0] * kHue / 180) * kSat +
+                                           std::min(kSat - 1, (p[1] - kMinSat) * kSat / (256 - kMinSat));
+      h.at<float>(0, bin) += 1.0f;
+    }
+  }
+  h /= static_cast<float>(r.area());
+  return h;
+}
+
+double BsfsTracker::ColourDistance(const cv::Rect2d& person_box) const {
+  if (colour_model_.empty()) return -1.0;
+  const cv::Mat h = TorsoHistogram(person_box);
+  if (h.empty()) return -1.0;
+  return cv::compareHist(colour_model_, h, cv::HISTCMP_BHATTACHARYYA);
+}
+
+bool BsfsTracker::ColourAgrees(const cv::Rect2d& person_box) const {
+  if (!ColourKnown()) return true;
+  const double dist = ColourDistance(person_box);
+  return dist < 0 || dist <= options_.colour_max_distance;
+}
+
+void BsfsTracker::LearnColour() {
+  if (!options_.colour_check || mode_ != Mode::kTracking) return;
+  // The person's whole box (a given box may be cut off at the image's bottom).
+  const bool geo = geometry_known_ && person_d_ && *person_d_ > 0;
+  colour_model_ = TorsoHistogram(geo ? GeometricBox(box_.x + 0.5 * box_.width, *person_d_) : box_);
+  colour_misses_ = 0;
+  agreed_d_ = 0.0;
+}
+
+bool BsfsTracker::ColourLost() {
+  if (!ColourKnown() || frame_ % options_.colour_interval != 0) return false;
+  if (ColourAgrees(box_)) {
+    colour_misses_ = 0;
+    agreed_d_ = person_d_.value_or(0.0);
+    agreed_x_ = box_.x + 0.5 * box_.width;
+    return false;
+  }
+  if (++colour_misses_ < options_.colour_misses) return false;
+  // Another walker has the track: back to detection, looking for the person where the
+  // colour last agreed.
+  colour_misses_ = 0;
+  mode_ = Mode::kDetection;
+  person_.clear();
+  lost_frame_ = frame_;
+  if (agreed_d_ > 0) {
+    person_d_ = agreed_d_;
+    person_d_frame_ = frame_;
+    person_x_ = agreed_x_;
+  }
+  ResetDetection();
+  return true;
+}
+
+bool BsfsTracker::PlaceByColour(std::vector<Feature>* person, cv::Rect2d* box) const {
+  if (!ColourKnown() || !geometry_known_ || person->empty()) return false;
+  const double d = MedianDisparity(*person);
+  if (!(d > 0)) return false;
+  const cv::Rect2d extent = BoxOf(*person);
+  double best = std::numeric_limits<double>::infinity(), best_cx = 0.0;
+  for (double cx = extent.x; cx <= extent.x + extent.width; cx += 3.0) {
+    const double dist = ColourDistance(GeometricBox(cx, d));
+    if (dist >= 0 && dist < best) best = dist, best_cx = cx;
+  }
+  if (!(best <= options_.colour_max_distance)) return false;
+  const cv::Rect2d placed = GeometricBox(best_cx, d);
+  std::vector<Feature> inside;
+  for (const Feature& f : *person) {
+    if (f.pt.x >= placed.x && f.pt.x <= placed.x + placed.width) inside.push_back(f);
+  }
+  if (static_cast<int>(inside.size()) < options_.track_min_features) return false;
+  *person = std::move(inside);
+  *box = placed;
+  return true;
 }
 
 void BsfsTracker::LearnGeometry(const cv::Rect2d& box, double top, double d) {

@@ -21,24 +21,30 @@ double SegmentationOptions::EpsilonD(double d) const {
   return std::max(epsilon_d_px, epsilon_d_fraction * std::abs(d));
 }
 
-std::vector<int> LargestHorizontalComponent(std::span<const double> xs, double gap_px) {
+std::vector<std::vector<int>> HorizontalComponents(std::span<const double> xs, double gap_px) {
   std::vector<int> order(xs.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return xs[static_cast<std::size_t>(a)] < xs[static_cast<std::size_t>(b)]; });
-  std::size_t best_begin = 0, best_end = 0;
+  std::vector<std::vector<int>> out;
   for (std::size_t begin = 0; begin < order.size();) {
     std::size_t end = begin + 1;
     while (end < order.size() &&
            xs[static_cast<std::size_t>(order[end])] - xs[static_cast<std::size_t>(order[end - 1])] <= gap_px) {
       ++end;
     }
-    if (end - begin > best_end - best_begin) best_begin = begin, best_end = end;
+    std::vector<int> c(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(end));
+    std::sort(c.begin(), c.end());
+    out.push_back(std::move(c));
     begin = end;
   }
-  std::vector<int> out(order.begin() + static_cast<std::ptrdiff_t>(best_begin),
-                       order.begin() + static_cast<std::ptrdiff_t>(best_end));
-  std::sort(out.begin(), out.end());
+  // Largest first; among equals, the leftmost (stable).
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return out;
+}
+
+std::vector<int> LargestHorizontalComponent(std::span<const double> xs, double gap_px) {
+  std::vector<std::vector<int>> all = HorizontalComponents(xs, gap_px);
+  return all.empty() ? std::vector<int>{} : std::move(all.front());
 }
 
 namespace {

@@ -133,6 +133,37 @@ struct BsfsOptions {
   // widened by a margin in pixels.
   double box_quantile = 0.05;
   double box_margin_px = 6.0;
+  // Ours, for other walkers (Sec. 4.5 has them around; in the closed loop trials 2, 3 and
+  // 9 were lost to one passing beside or in front of the person). Stereo only. The
+  // person's disparity d~ and the box's horizontal centre come from the established
+  // features, those tracked for at least established_age_frames, when at least
+  // track_min_features of them are left (else from all). A walker at the person's depth
+  // adds features through top_up faster than the person's are renewed; counted only once
+  // established, it does not pull the track over before it has stayed this long.
+  // (A gate on each feature's horizontal motion against the established ones' median,
+  // 2 px per frame, was tried with it and gave 1775 s followed of 3000 against 1874 s
+  // without; not kept.)
+  int established_age_frames = 15;
+  // Ours, off by default: the shirt's colour as a check of identity (colour input only).
+  // A histogram of the torso (the box's middle half in width, 22-47% of its height
+  // down): 16 hues x 3 saturations, and 4 values for the achromatic pixels (saturation
+  // < 40), learnt when the track starts from a given box or a face. While tracking, every
+  // colour_interval frames the torso's histogram is compared with it (Bhattacharyya
+  // distance); colour_misses checks in a row above colour_max_distance end the track, and
+  // the disparity and position of the last agreeing check become detection's prior (the
+  // walker that took the track over is not the one to look for). A re-detection, a
+  // re-acquisition or a face must agree too; re-acquisition slides the person's box
+  // across a candidate group of features to the best-agreeing place (two people side by
+  // side at one depth form one group), and its radius grows by
+  // reacquire_radius_growth_px per frame since the loss (the person walks on while the
+  // robot stands). It rescues the trials a walker took over (trial 2: 68 s followed
+  // without, 177 s with) but loses others at false misses; over the 10 closed-loop trials
+  // it followed less in all (README, "Person following"), hence off.
+  bool colour_check = false;
+  double colour_max_distance = 0.5;
+  int colour_interval = 10;
+  int colour_misses = 2;
+  double reacquire_radius_growth_px = 3.0;
 
   bool Check(std::string* error) const;
 };
@@ -179,6 +210,7 @@ class BsfsTracker {
   struct Feature {
     cv::Point2f pt;
     float d = 0.0f;
+    int age = 0;  // frames tracked since selected
   };
   void Prepare(const cv::Mat& left, const cv::Mat* right);
   void MatchStereo(std::vector<Feature>* features);
@@ -235,6 +267,22 @@ class BsfsTracker {
   void LearnGeometry(const cv::Rect2d& box, double top, double d);
   // The box of the person at disparity d with its horizontal centre at cx.
   cv::Rect2d GeometricBox(double cx, double d) const;
+  // colour_check: this frame's left image in colour (empty for grey input), the shirt's
+  // histogram, the misses in a row, and the last agreeing check's disparity and x.
+  cv::Mat left_bgr_;
+  cv::Mat colour_model_;
+  int colour_misses_ = 0;
+  double agreed_d_ = 0.0, agreed_x_ = 0.0;
+  cv::Mat TorsoHistogram(const cv::Rect2d& person_box) const;  // empty: no colour or too small
+  double ColourDistance(const cv::Rect2d& person_box) const;  // < 0: unknown
+  bool ColourAgrees(const cv::Rect2d& person_box) const;      // true when unknown or off
+  bool ColourKnown() const { return options_.colour_check && !colour_model_.empty(); }
+  void LearnColour();
+  // Tracking: the colour check of this frame; true when it ended the track.
+  bool ColourLost();
+  // Re-acquisition: moves the person's box across `person`'s extent to the place whose
+  // colour agrees best, keeping the features inside; false when no place agrees.
+  bool PlaceByColour(std::vector<Feature>* person, cv::Rect2d* box) const;
   // Scratch.
   std::vector<StereoMatch> matches_;
   std::vector<klt::TrackResult> track_results_;

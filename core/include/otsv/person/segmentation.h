@@ -59,5 +59,7 @@ SegmentationResult SegmentPerson(const SegmentationInput& input, const Segmentat
 // The largest group of the given x positions whose neighbours (sorted) are at most gap_px
 // apart; returns indices into xs.
 std::vector<int> LargestHorizontalComponent(std::span<const double> xs, double gap_px);
+// Every component, largest first (the leftmost first among equals).
+std::vector<std::vector<int>> HorizontalComponents(std::span<const double> xs, double gap_px);
 
 }  // namespace otsv::person

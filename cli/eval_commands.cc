@@ -196,6 +196,12 @@ void AddEvalCommands(CLI::App* app, CommandTable* table) {
   pf->add_option("--min-progress", args->sim.replay.min_progress,
                  "Share of a segment's taught time before its milestone may be declared")
       ->capture_default_str();
+  pf->add_option("--end-by-vision", args->sim.replay.end_by_vision,
+                 "End the path where the view matches the last milestone (on) or where its taught odometry ends")
+      ->capture_default_str();
+  pf->add_option("--end-min-progress", args->sim.replay.end_min_progress,
+                 "With --end-by-vision: share of the last segment's taught time before the path may end")
+      ->capture_default_str();
   pf->add_option("--shard", args->shard,
                  "K/N: only the K-th of N parts: --sim the trials and --corridor the items (round-robin), --grief "
                  "the pairs and --runs the replay runs (contiguous blocks); combine with otsv eval merge")

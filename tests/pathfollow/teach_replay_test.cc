@@ -2,6 +2,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "otsv/base/error.h"
@@ -96,6 +97,21 @@ TEST(TeachTest, OmniCameraTeachesFromTheFrontHalfOfTheDonut) {
   EXPECT_EQ(cv::countNonZero(TeachOptionsForCamera(given, omni).feature_mask), 320 * 240);
 }
 
+// Replays the taught lab path in `session` until the replay finishes (at most 600 frames);
+// a stop fails the test. Returns the last decision.
+ReplayDecision ReplayToTheEnd(sim::SimSession* session, Replayer* replayer) {
+  cv::Mat gray;
+  ReplayDecision d;
+  for (int k = 0; k < 600 && d.state != ReplayState::kFinished; ++k) {
+    cv::cvtColor(session->frame().images[0], gray, cv::COLOR_BGR2GRAY);
+    d = replayer->Step(gray, session->frame().t_s, session->frame().odometry);
+    EXPECT_NE(d.state, ReplayState::kStopped) << "frame " << k << ": " << d.reason;
+    if (d.state == ReplayState::kStopped) break;
+    if (d.state != ReplayState::kFinished) session->Step(d.v_mps, d.omega_radps);
+  }
+  return d;
+}
+
 // Closed loop: replay from a start 0.25 m to the side of the taught one. The funnel lane
 // pulls the robot back (Fig. 3.17, where the error halves in about 20 m): after 4.5 m the
 // error is clearly below the start offset, and the robot stops at the end.
@@ -110,22 +126,42 @@ TEST(ReplayTest, ConvergesFromALateralStartOffsetAndFinishes) {
     ReplayOptions ro;
     ro.variant = variant;
     Replayer replayer(&taught.db, ro);
-    cv::Mat gray;
-    ReplayDecision d;
-    int k = 0;
-    for (; k < 600; ++k) {
-      cv::cvtColor(session.frame().images[0], gray, cv::COLOR_BGR2GRAY);
-      d = replayer.Step(gray, session.frame().t_s, session.frame().odometry);
-      ASSERT_NE(d.state, ReplayState::kStopped) << ToString(variant) << " frame " << k << ": " << d.reason;
-      if (d.state == ReplayState::kFinished) break;
-      session.Step(d.v_mps, d.omega_radps);
-    }
+    const ReplayDecision d = ReplayToTheEnd(&session, &replayer);
     EXPECT_EQ(d.state, ReplayState::kFinished) << ToString(variant);
     EXPECT_EQ(d.v_mps, 0.0);
     const Pose2 end = session.frame().truth, goal = taught.truth.back();
     EXPECT_LT(std::abs(end.y_m - goal.y_m), 0.8 * 0.25) << ToString(variant) << " lateral error at the end";
     EXPECT_LT(std::abs(end.x_m - goal.x_m), 0.3) << ToString(variant) << " along-track error at the end";
   }
+}
+
+// The end of the path by vision (replay.h, end_by_vision): with wheel slip in the replay
+// (the odometry reads 12 % more than was driven), the taught odometry of the last segment
+// is "driven" well short of the goal; the end by vision stops where the view matches the
+// last milestone instead.
+TEST(ReplayTest, EndsWhereTheViewMatchesTheLastMilestone) {
+  const Taught& taught = LabTaught();
+  double along_error[2] = {0, 0};
+  for (bool by_vision : {true, false}) {
+    sim::SessionOptions so;
+    so.seed = 12;
+    so.replay = true;
+    so.robot.slip_frac = 0.12;
+    sim::SimSession session(sim::MakeScenario("lab", 4), so);
+    ReplayOptions ro;
+    ro.end_by_vision = by_vision;
+    Replayer replayer(&taught.db, ro);
+    const ReplayDecision d = ReplayToTheEnd(&session, &replayer);
+    ASSERT_EQ(d.state, ReplayState::kFinished) << by_vision;
+    if (by_vision) {
+      EXPECT_NE(d.reason.find("view matches the last milestone"), std::string::npos) << d.reason;
+    }
+    const Pose2 end = session.frame().truth, goal = taught.truth.back();
+    along_error[by_vision ? 0 : 1] = end.x_m - goal.x_m;  // the path runs along +x
+  }
+  std::printf("along-track error at the end: by vision %.3f m, by odometry %.3f m\n", along_error[0], along_error[1]);
+  EXPECT_LT(std::abs(along_error[0]), 0.10);
+  EXPECT_LT(along_error[1], -0.15);
 }
 
 // Sec. 3.4.2: a sudden loss of most features (an occluder filling the view) stops the robot

@@ -71,6 +71,10 @@ bool ReplayOptions::Check(std::string* error) const {
   if (!(min_progress > 0 && min_progress < 1 && max_progress > 1)) {
     return fail("progress bounds must satisfy 0 < min < 1 < max");
   }
+  if (!(end_min_progress >= 0 && end_min_progress <= 1) || end_window < 2 || !(end_lead_frames >= 0) ||
+      !(end_overrun_m >= 0)) {
+    return fail("end-by-vision settings out of range");
+  }
   if (!(lookahead_s >= 0 && lookahead_s < 10)) {
     return fail("lookahead must be in [0, 10) s");
   }
@@ -120,6 +124,7 @@ void Replayer::StartSegment(int segment, const Pose2& odometry, double carried_m
   corresponded_ = false;
   tracked_.clear();
   deltas_.clear();
+  spread_changes_.clear();
   counts_.clear();
 }
 
@@ -136,9 +141,34 @@ bool Replayer::Correspond(const image::Pyramid& current) {
   tracker_.Track(teach_pyramid_, current, pts_, results_);
   tracked_.clear();
   for (std::size_t i = 0; i < results_.size(); ++i) {
-    if (results_[i].status == klt::TrackStatus::kTracked) tracked_.push_back({results_[i].pt, s.features[i].milestone_px});
+    if (results_[i].status == klt::TrackStatus::kTracked) {
+      tracked_.push_back({results_[i].pt, s.features[i].milestone_px, results_[i].pt});
+    }
   }
   return static_cast<int>(tracked_.size()) >= options_.min_features;
+}
+
+double Replayer::SpreadChange(const std::vector<Tracked>& tracked, const std::vector<cv::Point2f>& milestones) {
+  // The offsets current - milestone, now and a frame ago, less their means (a turn shifts
+  // every feature alike and drops out, as pitch does in the rows). Driving toward the
+  // milestone, features move out from the focus of expansion as their depth shrinks, so the
+  // offsets' spread shrinks until the view matches the milestone best and grows past it.
+  const std::size_t n = tracked.size();
+  if (n < 2) return 0.0;
+  cv::Point2d mean_now(0, 0), mean_prev(0, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    mean_now += cv::Point2d(tracked[i].current - milestones[i]);
+    mean_prev += cv::Point2d(tracked[i].previous - milestones[i]);
+  }
+  mean_now *= 1.0 / static_cast<double>(n);
+  mean_prev *= 1.0 / static_cast<double>(n);
+  double change = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Point2d now = cv::Point2d(tracked[i].current - milestones[i]) - mean_now;
+    const cv::Point2d prev = cv::Point2d(tracked[i].previous - milestones[i]) - mean_prev;
+    change += now.dot(now) - prev.dot(prev);
+  }
+  return change / static_cast<double>(n);
 }
 
 double Replayer::Delta(double progress, double heading_rad, double feature_mse) const {
@@ -229,7 +259,7 @@ ReplayDecision Replayer::Decide(const cv::Mat& gray, double t_s, const Pose2& od
     std::size_t kept = 0;
     for (std::size_t i = 0; i < tracked_.size(); ++i) {
       if (results_[i].status != klt::TrackStatus::kTracked) continue;
-      tracked_[kept] = {results_[i].pt, tracked_[i].milestone};
+      tracked_[kept] = {results_[i].pt, tracked_[i].milestone, tracked_[i].current};
       ++kept;
     }
     tracked_.resize(kept);
@@ -373,21 +403,52 @@ ReplayDecision Replayer::Decide(const cv::Mat& gray, double t_s, const Pose2& od
   // later segment, so its delta peak only counts from 90 % of the taught time on.
   const bool last = segment_ + 1 >= static_cast<int>(db_->segments.size());
   const double min_progress = last ? std::max(options_.min_progress, 0.9) : options_.min_progress;
-  // The end of the path is also where the taught odometry of the last segment ends: the
-  // robot stops there at the latest (by odometry progress), rather than drive on until
-  // delta has turned.
-  const bool end_by_odometry = last && !vision_only && segment_distance_m_ >= progress.back();
-  const bool transition = (((past_peak && done_fraction >= min_progress) || settled) &&
-                           frames_since_transition_ >= options_.transition_window) ||
-                          done_fraction >= max_fraction || end_by_odometry;
+  // The end of the path (combination): by vision where the view matches the last milestone
+  // best, the spread of the feature offsets no longer shrinking over end_window frames,
+  // bounded by the taught odometry plus end_overrun_m; by the taught odometry alone without
+  // enough features or with end_by_vision off (replay.h).
+  const bool end_vision = last && !vision_only && options_.end_by_vision &&
+                          d.features >= options_.min_features;
+  bool end_by_spread = false;
+  if (end_vision) {
+    spread_changes_.push_back(SpreadChange(tracked_, milestones));
+    while (static_cast<int>(spread_changes_.size()) > options_.end_window) spread_changes_.pop_front();
+    if (static_cast<int>(spread_changes_.size()) == options_.end_window && done_fraction >= options_.end_min_progress) {
+      // A line through the last end_window changes (least squares over k = 0..w-1), read
+      // end_lead_frames past the newest: the spread's minimum is where its change crosses
+      // zero, and the line's centre lags the newest frame by (w - 1) / 2 frames.
+      const int w = options_.end_window;
+      double sk = 0, sg = 0, skk = 0, skg = 0;
+      for (int k = 0; k < w; ++k) {
+        const double g = spread_changes_[static_cast<std::size_t>(k)];
+        sk += k;
+        sg += g;
+        skk += k * k;
+        skg += k * g;
+      }
+      const double denominator = w * skk - sk * sk;
+      const double slope = denominator > 0 ? (w * skg - sk * sg) / denominator : 0.0;
+      const double intercept = (sg - slope * sk) / w;
+      end_by_spread = intercept + slope * (w - 1 + options_.end_lead_frames) >= 0;
+    }
+  }
+  const double end_m = progress.back() + (end_vision ? options_.end_overrun_m : 0.0);
+  const bool end_by_odometry = last && !vision_only && segment_distance_m_ >= end_m;
+  const bool by_delta = !end_vision && (((past_peak && done_fraction >= min_progress) || settled) &&
+                                        frames_since_transition_ >= options_.transition_window);
+  const bool transition = by_delta || done_fraction >= max_fraction || end_by_spread || end_by_odometry;
   if (transition) {
     std::string why;
-    if (past_peak && done_fraction >= min_progress) {
+    if (end_by_spread) {
+      why = fmt::format("segment {}: the view matches the last milestone (feature offsets no longer shrinking)", segment_);
+    } else if (by_delta && past_peak && done_fraction >= min_progress) {
       why = fmt::format("segment {} milestone reached (delta past its peak)", segment_);
-    } else if (settled) {
+    } else if (by_delta && settled) {
       why = fmt::format("segment {} milestone reached (delta settled at the segment's end)", segment_);
     } else if (end_by_odometry) {
-      why = fmt::format("segment {}: the taught odometry of the last segment is driven", segment_);
+      why = end_vision ? fmt::format("segment {}: {:.2f} m beyond its taught odometry (the view never matched the milestone)",
+                                     segment_, options_.end_overrun_m)
+                       : fmt::format("segment {}: the taught odometry of the last segment is driven", segment_);
     } else {
       why = fmt::format("segment {} forced at {:.0f}% of its taught time", segment_, 100 * done_fraction);
     }

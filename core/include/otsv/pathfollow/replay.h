@@ -18,11 +18,14 @@
 // Interpretation of Sec. 3.3's transition rule (the text says "if most delta increase, the
 // algorithm transitions", but delta as defined is a likelihood that peaks at the milestone):
 // we transition when most of the last five changes of delta are decreases, i.e. after its
-// peak, and only once half the segment's taught time is replayed (by a teach clock that
-// waits for the robot, see replay.cc; plain time for kVisionOnly); or when the clock has
-// reached the segment's end and delta has stopped rising. A transition is forced at
-// max_progress times the taught time; the last segment also ends where its taught odometry
-// has been driven. The
+// peak, and only once min_progress of the segment's taught time is replayed (by a teach
+// clock that waits for the robot, see replay.cc; plain time for kVisionOnly); or when the
+// clock has reached the segment's end and delta has stopped rising. A transition is forced
+// at max_progress times the taught time. The last segment (combination) ends where its
+// taught odometry is driven, or, with end_by_vision (our addition), where the view matches
+// the last milestone best: where the spread of the features' offsets from their milestone
+// positions stops shrinking, bounded by the taught odometry plus end_overrun_m, and by the
+// taught odometry alone with too few features. The
 // previous/next-segment checks become: never transition back, and at most one transition per
 // five frames.
 //
@@ -78,10 +81,25 @@ struct ReplayOptions {
   // sigma_o of Eq. (3.2) as a fraction of the segment's taught length (the text: 1). With
   // the whole length the odometry term is flat near the milestone and the 5-frame test
   // fires early, on noise. This and min_progress were chosen on `lab` and `parking`, seed 1
-  // (README); `rough` was not looked at before the final run.
+  // (README); `rough` was not looked at before the final run. min_progress was 0.8: in
+  // `parking` (buildings 30-60 m away) the feature term of Eq. (3.2) hardly changes within a
+  // segment, its noise made delta "peak" from 80 % of the taught time on, and the belief ran
+  // ahead of the robot by up to 0.9 m at the end; 0.9 left `lab` unchanged (seeds 1-3).
   double odometry_sigma_fraction = 0.33;
-  double min_progress = 0.8;
+  double min_progress = 0.9;
   double max_progress = 2.0;
+  // The end of the path by vision (combination; see above): from end_min_progress of the
+  // last segment's taught time, the path ends where the spread of the features' offsets
+  // from the milestone is about to grow: a line fitted to its last end_window frame-to-frame
+  // changes reaches zero within end_lead_frames; at the latest end_overrun_m (odometry
+  // progress) beyond the taught length. Off (the default: in `lab` it did not beat the
+  // taught odometry over held-out seeds, README): the taught odometry ends the path. On
+  // for ground where the wheels slip, where the odometry's end falls short.
+  bool end_by_vision = false;
+  double end_min_progress = 0.7;
+  int end_window = 5;
+  double end_lead_frames = 2.0;
+  double end_overrun_m = 1.5;
   // Sec. 3.4.2: stop when more than loss_fraction of the features present within the last
   // loss_window_s is lost (of at least 2 min_features), or, vision only, fewer than
   // min_features remain; resume when correspondence with the segment's first teach image
@@ -139,7 +157,12 @@ class Replayer {
  private:
   struct Tracked {
     cv::Point2f current, milestone;
+    cv::Point2f previous;  // in the previous frame; equal to current after correspondence
   };
+  // The change since the previous frame of the spread (variance) of the offsets
+  // current - milestone over the tracked features (roll-compensated milestones), px^2;
+  // 0 with fewer than two.
+  static double SpreadChange(const std::vector<Tracked>& tracked, const std::vector<cv::Point2f>& milestones);
   ReplayDecision Decide(const cv::Mat& gray, double t_s, const Pose2& odometry);
   double TeachFrame() const;
   bool Correspond(const image::Pyramid& current);
@@ -180,6 +203,7 @@ class Replayer {
     double delta, progress_m, t_s;
   };
   std::deque<DeltaSample> deltas_;
+  std::deque<double> spread_changes_;  // the last end_window SpreadChange()s
   std::deque<std::pair<double, int>> counts_;  // (t_s, features) over the loss window
   bool have_prev_ = false;
 };

@@ -73,7 +73,7 @@ TEST(PathfollowCorridorTest, CorridorDrivenTwice) {
   const CorridorTransitionResult r = RunCorridorTransitionEval(o, out);
   EXPECT_TRUE(std::filesystem::exists(out / "transitions.csv"));
   EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
-  const auto& m = r.summary.metrics["combination_gate0.8"];
+  const auto& m = r.summary.metrics.at("combination_gate0.9");  // the default min_progress
   EXPECT_EQ(m["transitions_expected"].get<int>(), 10);
   EXPECT_EQ(m["transitions_found"].get<int>(), 10);
   // Measured 6 of 10 within the truth's +-2 frames (README; the others 3 to 5 frames early).

@@ -403,10 +403,10 @@ ReplayDecision Replayer::Decide(const cv::Mat& gray, double t_s, const Pose2& od
   // later segment, so its delta peak only counts from 90 % of the taught time on.
   const bool last = segment_ + 1 >= static_cast<int>(db_->segments.size());
   const double min_progress = last ? std::max(options_.min_progress, 0.9) : options_.min_progress;
-  // The end of the path (combination): by vision where the view matches the last milestone
-  // best, the spread of the feature offsets no longer shrinking over end_window frames,
-  // bounded by the taught odometry plus end_overrun_m; by the taught odometry alone without
-  // enough features or with end_by_vision off (replay.h).
+  // The end of the path (combination): with end_by_vision, where the view matches the last
+  // milestone best, the spread of the feature offsets about to stop shrinking, bounded by the
+  // taught odometry plus end_overrun_m; else, and with too few features, where the taught
+  // odometry is driven (replay.h).
   const bool end_vision = last && !vision_only && options_.end_by_vision &&
                           d.features >= options_.min_features;
   bool end_by_spread = false;

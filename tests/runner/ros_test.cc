@@ -424,8 +424,11 @@ TEST(RosTest, ReplayThroughRosFollowsTheTaughtLabPath) {
   const double error = std::hypot(end.x_m - taught.final_truth->x_m, end.y_m - taught.final_truth->y_m);
   std::cout << "replay through ROS: " << r.stats.frames_captured << " frames, " << r.stats.frames_dropped
             << " dropped, final error " << error << " m\n";
-  // README, Table 3.1: lab accuracy 0.19 m over 10 trials; the lockstep runner test's bound.
-  EXPECT_LT(error, 0.3);
+  // README, Table 3.1: lab accuracy 0.17 m, at most 0.20 m, over 10 lockstep trials. In real
+  // time the frames fall at wall-clock times, so the end varies from run to run: 0.04, 0.20,
+  // 0.30 and 0.32 m in four runs on the 2-core machine (2026-12-22), hence a looser bound
+  // than the lockstep runner test's 0.3 m; a replay that loses the path ends metres off.
+  EXPECT_LT(error, 0.45);
   EXPECT_EQ(r.stats.link_counters.at("odometry_rejected"), 0);
   // The recording is a logged run with the ROS images, read back by the reader.
   EXPECT_EQ(io::ReadLoggedRun(o.out).frames.size(), static_cast<std::size_t>(r.stats.frames_recorded));

@@ -22,7 +22,7 @@ struct PersonArgs {
   std::string baselines = "camshift,kcf,csrt";
   std::string shard;
   bool no_face = false;
-  bool colour_check = false;
+  bool colour_check = person::BsfsOptions{}.colour_check;
   bool quiet = false;
 };
 
@@ -115,8 +115,9 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_option("--baselines", a->baselines, "--seq, --otb: comma-separated OpenCV trackers (empty: none)")
       ->capture_default_str();
   cmd->add_flag("--no-face", a->no_face, "BSFS without the face detector");
-  cmd->add_flag("--colour-check", a->colour_check,
-                "BSFS with the shirt's colour as a check of identity (BsfsOptions::colour_check; off by default)");
+  cmd->add_flag("--colour-check,!--no-colour-check", a->colour_check,
+                "BSFS with (the default) or without the shirt's colour as a check of identity "
+                "(BsfsOptions::colour_check)");
   cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
   table->Add(cmd, [a] { return RunPerson(*a); });
 }

@@ -114,6 +114,50 @@ TEST(BsfsGeometryTest, TheReDetectedBoxHasThePersonsSizeAndPlace) {
   std::filesystem::remove_all(dir);
 }
 
+// The colour check (BsfsOptions::colour_check) on the shirt coloured like the background
+// (Fig. 4.7; `otsv sim person --seed 2 --shirt background --speed 0.5`, the README's
+// open-loop table), initialised from the first true box: the shirt's histogram lies close
+// to the background's beside it, so the check stays off and BSFS keeps the person as
+// without it (measured: centre within 20 px in 0.983 of the frames either way). Used
+// regardless (colour_min_contrast 0), the check slides the re-acquired box along the wall
+// the shirt matches (0.830).
+TEST(BsfsColourTest, AShirtColouredLikeTheBackgroundLeavesTheColourCheckOff) {
+  const std::filesystem::path dir = testing::MakeTempDir("bsfs_colour");
+  sim::PersonSequenceOptions so;
+  so.seed = 2;
+  so.shirt = sim::Shirt::kBackground;
+  so.speed_mps = 0.5;
+  sim::WritePersonSequence(so, dir / "seq");
+  const io::LoggedRun run = io::ReadLoggedRun(dir / "seq");
+  const std::vector<sim::PersonCsvRow> rows = sim::ReadPersonCsv(dir / "seq" / "person.csv");
+  auto centred_share = [&](bool colour_check, double min_contrast) {
+    BsfsOptions o;
+    o.colour_check = colour_check;
+    o.colour_min_contrast = min_contrast;
+    BsfsTracker bsfs(o);
+    int centred = 0;
+    for (std::size_t k = 0; k < run.frames.size(); ++k) {
+      const cv::Mat left = io::LoadFrameImage(run, k, 0, image::ColorMode::kBgr);
+      const cv::Mat right = io::LoadFrameImage(run, k, 1, image::ColorMode::kBgr);
+      const BsfsFrame f = k == 0 ? bsfs.Initialize(left, right, rows[0].box_left) : bsfs.Process(left, right);
+      if (!f.track.found) continue;
+      const cv::Rect2d& gt = rows[k].box_left;
+      const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
+      const double ey = f.track.box.y + 0.5 * f.track.box.height - (gt.y + 0.5 * gt.height);
+      centred += std::hypot(ex, ey) <= 20.0;
+    }
+    return static_cast<double>(centred) / static_cast<double>(run.frames.size());
+  };
+  const double defaults = centred_share(BsfsOptions{}.colour_check, BsfsOptions{}.colour_min_contrast);
+  const double off = centred_share(false, 0.0);
+  const double regardless = centred_share(true, 0.0);
+  EXPECT_TRUE(BsfsOptions{}.colour_check);
+  EXPECT_GE(defaults, 0.95);
+  EXPECT_DOUBLE_EQ(defaults, off);
+  EXPECT_LT(regardless, 0.9);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BsfsInputTest, ImagesOfDifferentSizesAreAClearError) {
   BsfsOptions o;
   o.use_face = false;

@@ -138,17 +138,18 @@ TEST_F(PersonEvalTest, ThePersonWalkingAwayFromTheStoppedRobotIsFoundAgain) {
 // Another walker passing (trial 2: a yellow, untextured shirt at 0.5 m/s; at 66 s a
 // walker in a checked shirt passes beside and then in front of the person at about the
 // person's depth). With disparity and motion alone the walker's features take the track
-// over and the robot follows the walker (68 s followed, by default); with the shirt's
-// colour (BsfsOptions::colour_check) the track is ended, the person is looked for where
-// the colour last agreed and found again beside the walker.
+// over and the robot follows the walker (68 s followed); with the shirt's colour
+// (BsfsOptions::colour_check, the default) the track is ended, the person is looked for
+// where the colour last agreed and found again beside the walker.
 TEST_F(PersonEvalTest, AWalkerPassingInFrontDoesNotTakeTheTrackOver) {
   PersonSimOptions o;
   o.trials = 3;
   o.shard = {2, 3};  // trial 2 only
   o.duration_s = 80.0;
-  const PersonEvalResult plain = RunPersonSimEval(o, dir_ / "plain");
-  o.bsfs.colour_check = true;
+  ASSERT_TRUE(o.bsfs.colour_check);
   const PersonEvalResult colour = RunPersonSimEval(o, dir_ / "colour");
+  o.bsfs.colour_check = false;
+  const PersonEvalResult plain = RunPersonSimEval(o, dir_ / "plain");
   const auto& a = colour.summary.metrics.at("per_trial").at(0);
   const auto& b = plain.summary.metrics.at("per_trial").at(0);
   ASSERT_EQ(a.at("trial").get<int>(), 2);

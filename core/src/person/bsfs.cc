@@ -48,6 +48,9 @@ bool BsfsOptions::Check(std::string* error) const {
   if (colour_check && (!(colour_max_distance > 0 && colour_max_distance <= 1) || colour_interval < 1 || colour_misses < 1)) {
     return fail("colour_max_distance must be in (0, 1], colour_interval and colour_misses >= 1");
   }
+  if (!(colour_adapt_rate >= 0 && colour_adapt_rate <= 1) || !(colour_adapt_max_distance >= 0)) {
+    return fail("colour_adapt_rate must be in [0, 1] and colour_adapt_max_distance >= 0");
+  }
   if (use_face && !face.Check(error)) return false;
   return true;
 }
@@ -599,14 +602,37 @@ void BsfsTracker::LearnColour() {
   if (!options_.colour_check || mode_ != Mode::kTracking) return;
   // The person's whole box (a given box may be cut off at the image's bottom).
   const bool geo = geometry_known_ && person_d_ && *person_d_ > 0;
-  colour_model_ = TorsoHistogram(geo ? GeometricBox(box_.x + 0.5 * box_.width, *person_d_) : box_);
+  const cv::Rect2d body = geo ? GeometricBox(box_.x + 0.5 * box_.width, *person_d_) : box_;
+  colour_model_ = TorsoHistogram(body);
   colour_misses_ = 0;
   agreed_d_ = 0.0;
+  if (colour_model_.empty() || !(options_.colour_min_contrast > 0)) return;
+  // The background beside the torso, one box width to the left and to the right: a shirt
+  // coloured like it (Fig. 4.7) tells the person from nothing, so the check stays off.
+  cv::Mat beside;
+  for (const double side : {-1.0, 1.0}) {
+    const cv::Mat h = TorsoHistogram(cv::Rect2d(body.x + side * body.width, body.y, body.width, body.height));
+    if (h.empty()) continue;
+    if (beside.empty()) {
+      beside = h;
+    } else {
+      beside = 0.5 * (beside + h);
+    }
+  }
+  if (!beside.empty() && cv::compareHist(colour_model_, beside, cv::HISTCMP_BHATTACHARYYA) < options_.colour_min_contrast) {
+    colour_model_.release();
+  }
 }
 
 bool BsfsTracker::ColourLost() {
   if (!ColourKnown() || frame_ % options_.colour_interval != 0) return false;
-  if (ColourAgrees(box_)) {
+  const cv::Mat torso = TorsoHistogram(box_);
+  const double dist = torso.empty() ? -1.0 : cv::compareHist(colour_model_, torso, cv::HISTCMP_BHATTACHARYYA);
+  if (dist < 0 || dist <= options_.colour_max_distance) {
+    if (dist >= 0 && dist <= options_.colour_adapt_max_distance && options_.colour_adapt_rate > 0) {
+      cv::addWeighted(colour_model_, 1.0 - options_.colour_adapt_rate, torso, options_.colour_adapt_rate, 0.0,
+                      colour_model_);
+    }
     colour_misses_ = 0;
     agreed_d_ = person_d_.value_or(0.0);
     agreed_x_ = box_.x + 0.5 * box_.width;

@@ -144,26 +144,39 @@ struct BsfsOptions {
   // 2 px per frame, was tried with it and gave 1775 s followed of 3000 against 1874 s
   // without; not kept.)
   int established_age_frames = 15;
-  // Ours, off by default: the shirt's colour as a check of identity (colour input only).
-  // A histogram of the torso (the box's middle half in width, 22-47% of its height
-  // down): 16 hues x 3 saturations, and 4 values for the achromatic pixels (saturation
-  // < 40), learnt when the track starts from a given box or a face. While tracking, every
-  // colour_interval frames the torso's histogram is compared with it (Bhattacharyya
-  // distance); colour_misses checks in a row above colour_max_distance end the track, and
-  // the disparity and position of the last agreeing check become detection's prior (the
-  // walker that took the track over is not the one to look for). A re-detection, a
-  // re-acquisition or a face must agree too; re-acquisition slides the person's box
-  // across a candidate group of features to the best-agreeing place (two people side by
-  // side at one depth form one group), and its radius grows by
+  // Ours: the shirt's colour as a check of identity (colour input only; off for grey
+  // images). A histogram of the torso (the box's middle half in width, 22-47% of its
+  // height down): 16 hues x 3 saturations, and 4 values for the achromatic pixels
+  // (saturation < 40), learnt when the track starts from a given box or a face. While
+  // tracking, every colour_interval frames the torso's histogram is compared with it
+  // (Bhattacharyya distance); colour_misses checks in a row above colour_max_distance end
+  // the track, and the disparity and position of the last agreeing check become
+  // detection's prior (the walker that took the track over is not the one to look for).
+  // A re-detection, a re-acquisition or a face must agree too; re-acquisition slides the
+  // person's box across a candidate group of features to the best-agreeing place (two
+  // people side by side at one depth form one group), and its radius grows by
   // reacquire_radius_growth_px per frame since the loss (the person walks on while the
-  // robot stands). It rescues the trials a walker took over (trial 2: 68 s followed
-  // without, 177 s with) but loses others at false misses; over the 10 closed-loop trials
-  // it followed less in all (README, "Person following"), hence off.
-  bool colour_check = false;
+  // robot stands). It rescues the trials a walker took over (closed loop, trial 2: 68 s
+  // followed without, 300 s with).
+  bool colour_check = true;
   double colour_max_distance = 0.5;
   int colour_interval = 10;
   int colour_misses = 2;
   double reacquire_radius_growth_px = 3.0;
+  // The model follows the shirt's slow changes (auto-gain, shade, the person turning): a
+  // check closer than colour_adapt_max_distance blends the torso's histogram into the
+  // model with weight colour_adapt_rate (0: the model learnt at the start stays). With a
+  // fixed model the person's own torso lay 0.24-0.38 (median per trial) from it and white
+  // shirts were lost to false misses; adapted, 0.07-0.11.
+  double colour_adapt_rate = 0.1;
+  double colour_adapt_max_distance = 0.35;
+  // The model is kept only when, as learnt, it lies at least this far (Bhattacharyya) from
+  // the background beside the person, one box width to either side: a shirt the colour of
+  // the background (Fig. 4.7) is left to disparity and motion, where the colour would
+  // slide a re-acquired box along the wall it matches (0 keeps every model). Measured when
+  // learnt: 0.57 on the background-coloured shirt's sequence, 0.66 and 0.89 on the white
+  // one's; 0.52-0.99 in the closed-loop trials. The threshold lies between close values.
+  double colour_min_contrast = 0.6;
 
   bool Check(std::string* error) const;
 };

@@ -48,14 +48,20 @@ bool BsfsOptions::Check(std::string* error) const {
   if (colour_check && (!(colour_max_distance > 0 && colour_max_distance <= 1) || colour_interval < 1 || colour_misses < 1)) {
     return fail("colour_max_distance must be in (0, 1], colour_interval and colour_misses >= 1");
   }
-  if (!(colour_adapt_rate >= 0 && colour_adapt_rate <= 1) || !(colour_adapt_max_distance >= 0)) {
-    return fail("colour_adapt_rate must be in [0, 1] and colour_adapt_max_distance >= 0");
+  if (!(colour_adapt_rate >= 0 && colour_adapt_rate <= 1) || !(colour_adapt_max_distance >= 0) ||
+      !(colour_min_contrast >= 0)) {
+    return fail("colour_adapt_rate must be in [0, 1], colour_adapt_max_distance and colour_min_contrast >= 0");
   }
   if (use_face && !face.Check(error)) return false;
   return true;
 }
 
 namespace {
+
+// The Bhattacharyya distance of two colour histograms; < 0 when either is missing.
+double HistogramDistance(const cv::Mat& a, const cv::Mat& b) {
+  return a.empty() || b.empty() ? -1.0 : cv::compareHist(a, b, cv::HISTCMP_BHATTACHARYYA);
+}
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -587,9 +593,7 @@ cv::Mat BsfsTracker::TorsoHistogram(const cv::Rect2d& b) const {
 
 double BsfsTracker::ColourDistance(const cv::Rect2d& person_box) const {
   if (colour_model_.empty()) return -1.0;
-  const cv::Mat h = TorsoHistogram(person_box);
-  if (h.empty()) return -1.0;
-  return cv::compareHist(colour_model_, h, cv::HISTCMP_BHATTACHARYYA);
+  return HistogramDistance(colour_model_, TorsoHistogram(person_box));
 }
 
 bool BsfsTracker::ColourAgrees(const cv::Rect2d& person_box) const {
@@ -606,7 +610,7 @@ void BsfsTracker::LearnColour() {
   colour_model_ = TorsoHistogram(body);
   colour_misses_ = 0;
   agreed_d_ = 0.0;
-  if (colour_model_.empty() || !(options_.colour_min_contrast > 0)) return;
+  if (colour_model_.empty() || options_.colour_min_contrast <= 0) return;
   // The background beside the torso, one box width to the left and to the right: a shirt
   // coloured like it (Fig. 4.7) tells the person from nothing, so the check stays off.
   cv::Mat beside;
@@ -619,15 +623,14 @@ void BsfsTracker::LearnColour() {
       beside = 0.5 * (beside + h);
     }
   }
-  if (!beside.empty() && cv::compareHist(colour_model_, beside, cv::HISTCMP_BHATTACHARYYA) < options_.colour_min_contrast) {
-    colour_model_.release();
-  }
+  const double contrast = HistogramDistance(colour_model_, beside);
+  if (contrast >= 0 && contrast < options_.colour_min_contrast) colour_model_.release();
 }
 
 bool BsfsTracker::ColourLost() {
   if (!ColourKnown() || frame_ % options_.colour_interval != 0) return false;
   const cv::Mat torso = TorsoHistogram(box_);
-  const double dist = torso.empty() ? -1.0 : cv::compareHist(colour_model_, torso, cv::HISTCMP_BHATTACHARYYA);
+  const double dist = HistogramDistance(colour_model_, torso);
   if (dist < 0 || dist <= options_.colour_max_distance) {
     if (dist >= 0 && dist <= options_.colour_adapt_max_distance && options_.colour_adapt_rate > 0) {
       cv::addWeighted(colour_model_, 1.0 - options_.colour_adapt_rate, torso, options_.colour_adapt_rate, 0.0,

@@ -19,6 +19,28 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// The share of a sequence's frames scored from first_scored on in which BSFS's box centre
+// lies within 20 px of the true one (lost frames count as misses); BSFS starts from the
+// first true box when from_first_box, else finds the person itself.
+double CentredShare(const io::LoggedRun& run, const std::vector<sim::PersonCsvRow>& rows, const BsfsOptions& o,
+                    bool from_first_box, std::size_t first_scored, image::ColorMode mode) {
+  BsfsTracker bsfs(o);
+  int centred = 0, frames = 0;
+  for (std::size_t k = 0; k < run.frames.size(); ++k) {
+    const cv::Mat left = io::LoadFrameImage(run, k, 0, mode), right = io::LoadFrameImage(run, k, 1, mode);
+    const BsfsFrame f = k == 0 && from_first_box ? bsfs.Initialize(left, right, rows[0].box_left)
+                                                 : bsfs.Process(left, right);
+    if (k < first_scored) continue;
+    ++frames;
+    if (!f.track.found) continue;
+    const cv::Rect2d& gt = rows[k].box_left;
+    const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
+    const double ey = f.track.box.y + 0.5 * f.track.box.height - (gt.y + 0.5 * gt.height);
+    centred += std::hypot(ex, ey) <= 20.0;
+  }
+  return static_cast<double>(centred) / frames;
+}
+
 class BsfsSimTest : public testing::TempDirTest {
  protected:
   void SetUp() override {
@@ -94,19 +116,8 @@ TEST(BsfsGeometryTest, TheReDetectedBoxHasThePersonsSizeAndPlace) {
   auto centred_share = [&](bool geometry) {
     BsfsOptions o;
     o.box_from_geometry = geometry;
-    BsfsTracker bsfs(o);
-    int centred = 0, frames = 0;
-    for (std::size_t k = 0; k < run.frames.size(); ++k) {
-      const BsfsFrame f = bsfs.Process(io::LoadFrameImage(run, k, 0), io::LoadFrameImage(run, k, 1));
-      if (k < 100) continue;  // after the re-detection
-      ++frames;
-      if (!f.track.found) continue;
-      const cv::Rect2d& gt = rows[k].box_left;
-      const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
-      const double ey = f.track.box.y + 0.5 * f.track.box.height - (gt.y + 0.5 * gt.height);
-      centred += std::hypot(ex, ey) <= 20.0;
-    }
-    return static_cast<double>(centred) / frames;
+    // From frame 100 on: after the re-detection.
+    return CentredShare(run, rows, o, /*from_first_box=*/false, 100, image::ColorMode::kGray);
   };
   const double with = centred_share(true), without = centred_share(false);
   EXPECT_GE(with, 0.9);
@@ -134,19 +145,7 @@ TEST(BsfsColourTest, AShirtColouredLikeTheBackgroundLeavesTheColourCheckOff) {
     BsfsOptions o;
     o.colour_check = colour_check;
     o.colour_min_contrast = min_contrast;
-    BsfsTracker bsfs(o);
-    int centred = 0;
-    for (std::size_t k = 0; k < run.frames.size(); ++k) {
-      const cv::Mat left = io::LoadFrameImage(run, k, 0, image::ColorMode::kBgr);
-      const cv::Mat right = io::LoadFrameImage(run, k, 1, image::ColorMode::kBgr);
-      const BsfsFrame f = k == 0 ? bsfs.Initialize(left, right, rows[0].box_left) : bsfs.Process(left, right);
-      if (!f.track.found) continue;
-      const cv::Rect2d& gt = rows[k].box_left;
-      const double ex = f.track.box.x + 0.5 * f.track.box.width - (gt.x + 0.5 * gt.width);
-      const double ey = f.track.box.y + 0.5 * f.track.box.height - (gt.y + 0.5 * gt.height);
-      centred += std::hypot(ex, ey) <= 20.0;
-    }
-    return static_cast<double>(centred) / static_cast<double>(run.frames.size());
+    return CentredShare(run, rows, o, /*from_first_box=*/true, 0, image::ColorMode::kBgr);  // colour
   };
   const double defaults = centred_share(BsfsOptions{}.colour_check, BsfsOptions{}.colour_min_contrast);
   const double off = centred_share(false, 0.0);

@@ -158,5 +158,25 @@ TEST_F(PersonEvalTest, AWalkerPassingInFrontDoesNotTakeTheTrackOver) {
   EXPECT_LT(b.at("time_followed_s").get<double>(), 70.0) << b.dump();
 }
 
+// A nearer walker occluding the person (trial 0: a white shirt at 0.5 m/s; at 165 s a walker,
+// also in white, passes between robot and person, disparity 15-17 against the person's 10).
+// The re-acquisition's disparity gate opens with the time since the loss
+// (BsfsOptions::reacquire_gate_start_fraction, the default): the person is found again
+// once the walker has passed. Opened fully at once (the old rule), the walker's features
+// re-acquire the track a few frames after the loss and the robot turns after the walker.
+TEST_F(PersonEvalTest, AWalkerWhoOccludesThePersonIsNotReacquiredInstead) {
+  PersonSimOptions o;
+  o.trials = 1;
+  o.duration_s = 170.0;
+  const PersonEvalResult opening = RunPersonSimEval(o, dir_ / "opening");
+  o.bsfs.reacquire_gate_start_fraction = o.bsfs.reacquire_gate_fraction;
+  const PersonEvalResult open = RunPersonSimEval(o, dir_ / "open");
+  const auto& a = opening.summary.metrics.at("per_trial").at(0);
+  const auto& b = open.summary.metrics.at("per_trial").at(0);
+  EXPECT_EQ(opening.summary.metrics.at("trials_succeeded").get<int>(), 1) << a.dump();
+  EXPECT_EQ(open.summary.metrics.at("trials_succeeded").get<int>(), 0) << b.dump();
+  EXPECT_GT(b.at("time_followed_s").get<double>(), 160.0) << b.dump();  // the same loss, not another
+}
+
 }  // namespace
 }  // namespace otsv::eval

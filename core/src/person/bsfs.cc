@@ -37,6 +37,9 @@ bool BsfsOptions::Check(std::string* error) const {
   if (max_person_features < detect_min_features) return fail("max_person_features < detect_min_features");
   if (disparity_prior_frames < 0) return fail("disparity_prior_frames must be >= 0");
   if (!(reacquire_gap_per_disparity >= 0)) return fail("reacquire_gap_per_disparity must be >= 0");
+  if (!(reacquire_gate_fraction > 0) || !(reacquire_gate_start_fraction >= 0) || !(reacquire_gate_growth_per_frame >= 0)) {
+    return fail("reacquire_gate_fraction must be > 0, its start fraction and growth per frame >= 0");
+  }
   if (!(top_up_max_share >= 0) || !(top_up_reach_px >= 0)) return fail("top_up_max_share and top_up_reach_px must be >= 0");
   if (!(box_quantile >= 0 && box_quantile < 0.5) || !(box_margin_px >= 0)) return fail("bad box quantile or margin");
   if (!(horizon_row_fraction >= 0 && horizon_row_fraction <= 1) || !(box_aspect > 0)) {
@@ -313,14 +316,18 @@ bool BsfsTracker::Reacquire() {
   if (!options_.reacquire || !person_d_ || !stereo_input_ || frame_ - lost_frame_ > options_.reacquire_frames) {
     return false;
   }
-  // The gate is wide: a person walking away from the stopped robot changes disparity fast.
+  // The disparity gate opens with the time since the loss, up to a wide one: a person
+  // walking away from the stopped robot changes disparity fast, but not at once.
   const double radius =
       options_.reacquire_radius_px + (ColourKnown() ? options_.reacquire_radius_growth_px * (frame_ - lost_frame_) : 0.0);
+  const double gate_fraction =
+      std::min(options_.reacquire_gate_fraction,
+               options_.reacquire_gate_start_fraction + options_.reacquire_gate_growth_per_frame * (frame_ - lost_frame_));
   std::vector<double> xs;
   std::vector<int> near;
   for (int i = 0; i < static_cast<int>(detection_.size()); ++i) {
     const Feature& f = detection_[static_cast<std::size_t>(i)];
-    if (std::abs(f.d - *person_d_) > options_.reacquire_gate_fraction * *person_d_) continue;
+    if (std::abs(f.d - *person_d_) > gate_fraction * *person_d_) continue;
     if (std::abs(f.pt.x - person_x_) > radius) continue;
     near.push_back(i);
     xs.push_back(f.pt.x);

@@ -68,7 +68,16 @@ struct BsfsOptions {
   bool reacquire = true;
   int reacquire_frames = 90;
   double reacquire_radius_px = 60.0;
-  double reacquire_gate_fraction = 0.5;  // |d - d~| <= this * d~
+  double reacquire_gate_fraction = 0.5;  // |d - d~| <= this * d~, at most
+  // The gate opens from reacquire_gate_start_fraction at the loss by
+  // reacquire_gate_growth_per_frame per frame since, up to reacquire_gate_fraction: the
+  // relative change of the disparity is the relative change of the depth, about 0.36 per
+  // second (0.012 per frame at 30 Hz) for a person 2.5 m away walking off at 0.9 m/s from
+  // the stopped robot. Opened fully at once, the gate let a nearer walker who had just
+  // occluded the person (disparity 15-17 against the person's 10) re-acquire the track a
+  // few frames after the loss (closed loop, seed 1, trials 0 and 7: lost at 165 s).
+  double reacquire_gate_start_fraction = 0.15;
+  double reacquire_gate_growth_per_frame = 0.012;
   // Re-acquisition joins the gated features along the horizontal axis with a gap of this
   // many px per px of d~ (at least the segmentation's component_gap_px). An untextured
   // shirt has features only at its sides and on the head, as far apart as the torso is

@@ -236,7 +236,8 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
   right.erase(right.begin(), right.begin() + static_cast<std::ptrdiff_t>(start));
 
   // Each tracker on its own (--jobs at once; --shard: every N-th of them), all from the
-  // same images.
+  // same images; BSFS with the horizon of the left camera's tilt (run.json).
+  const person::BsfsOptions bsfs_options = person::WithCameraHorizon(o.bsfs, run.info.cameras[li]);
   const std::vector<std::string> names = o.Trackers();
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -251,7 +252,7 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
     TrackerRun r{name, {}, 0, 0};
     if (name == "bsfs") {
       // BSFS from the first box; only Process() is timed (stereo frames per second).
-      person::BsfsTracker bsfs(o.bsfs);
+      person::BsfsTracker bsfs(bsfs_options);
       r.boxes.push_back(BoxOf(bsfs.Initialize(left[0], right[0], truth[0])));
       for (std::size_t k = 1; k < left.size(); ++k) {
         const auto t0 = Clock::now();
@@ -261,7 +262,7 @@ PersonEvalResult RunPersonSeqEval(const fs::path& seq_dir, const PersonSeqOption
       }
       r.seconds *= static_cast<double>(left.size()) / std::max<double>(1, static_cast<double>(left.size() - 1));
     } else if (name == "bsfs_auto") {
-      person::BsfsTracker bsfs(o.bsfs);
+      person::BsfsTracker bsfs(bsfs_options);
       const auto t0 = Clock::now();
       for (std::size_t k = 0; k < left.size(); ++k) r.boxes.push_back(BoxOf(bsfs.Process(left[k], right[k])));
       r.seconds = Seconds(t0);

@@ -86,7 +86,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   so.height_px = o.height_px;  // so.robot: the P3-AT's limits (0.75 m/s, 30 deg/s)
   const std::shared_ptr<const sim::Person> person = scene.person;
   sim::SimSession session(std::move(scene.scenario), so);
-  person::BsfsTracker bsfs(o.bsfs);
+  person::BsfsTracker bsfs(person::WithCameraHorizon(o.bsfs, session.cameras()[0]));
   CsvTable log({"t_s", "mode", "features", "disparity_px", "true_disparity_px", "centre_error_px", "v_mps",
                 "omega_radps", "distance_m", "in_view"});
   TrialOutcome out;

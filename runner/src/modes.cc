@@ -350,7 +350,9 @@ RunResult RunFollow(const RunOptions& o) {
   if (o.init_from_truth) {
     initial_box = truth_of(a.sim->session()).left.box;
   }
-  FollowCapability follower(o.bsfs, initial_box);
+  // BSFS with the horizon of the left camera's tilt where the source knows it (the
+  // simulator's rig, a logged run's run.json; a live camera's nominal mount is level).
+  FollowCapability follower(person::WithCameraHorizon(o.bsfs, info.cameras[0]), initial_box);
   Recorder recorder(o.out, info, follower.DetailColumns(), MakeRecorderOptions(o));
   PipelineOptions po = o.pipeline;
   po.wall_clock_safety = !a.sim || !o.lockstep;

@@ -12,6 +12,7 @@
 #include "otsv/image/synthetic.h"
 #include "otsv/io/logged_run.h"
 #include "otsv/sim/person_sequence.h"
+#include "otsv/sim/robot.h"
 #include "test_util.h"
 
 namespace otsv::person {
@@ -123,6 +124,35 @@ TEST(BsfsGeometryTest, TheReDetectedBoxHasThePersonsSizeAndPlace) {
   EXPECT_GE(with, 0.9);
   EXPECT_LE(without, 0.1);
   std::filesystem::remove_all(dir);
+}
+
+// The horizon of the rig's tilt (HorizonRowFraction) against the simulator's projection: a
+// point 1 km ahead at the left camera's height, seen from the person_follow rig (tilted up
+// 4 degrees) on a level robot, lies on that row; a level camera's horizon is the middle
+// row; a wide-angle camera has none.
+TEST(BsfsGeometryTest, TheHorizonRowIsWhereTheRigsCameraSeesTheHorizon) {
+  const std::filesystem::path dir = testing::MakeTempDir("bsfs_horizon");
+  sim::PersonSequenceOptions so;
+  so.frames = 1;
+  sim::WritePersonSequence(so, dir / "seq");
+  const io::CameraInfo left = io::ReadLoggedRun(dir / "seq").info.cameras.at(0);
+  std::filesystem::remove_all(dir);
+  ASSERT_LT(left.mount.pitch_rad, -0.05);  // looking up
+  const Eigen::Isometry3d world_from_camera = sim::WorldFromCamera(Pose2{}, left.mount);
+  const Eigen::Vector3d far = world_from_camera.inverse() * Eigen::Vector3d(1000.0, left.mount.y_m, left.mount.z_m);
+  const double row = left.fy_px * far.y() / far.z() + left.cy_px + 0.5;  // the boxes' corner convention
+  ASSERT_TRUE(HorizonRowFraction(left).has_value());
+  EXPECT_NEAR(*HorizonRowFraction(left) * left.height_px, row, 0.05);
+  EXPECT_GT(row, 0.6 * left.height_px);  // below the middle: 147 of 240
+  EXPECT_NEAR(WithCameraHorizon(BsfsOptions{}, left).horizon_row_fraction, row / left.height_px, 1e-12);
+
+  io::CameraInfo level = left;
+  level.mount.pitch_rad = 0.0;
+  EXPECT_DOUBLE_EQ(*HorizonRowFraction(level), 0.5);
+  io::CameraInfo wide = left;
+  wide.model = io::CameraModel::kWide;
+  EXPECT_FALSE(HorizonRowFraction(wide).has_value());
+  EXPECT_DOUBLE_EQ(WithCameraHorizon(BsfsOptions{}, wide).horizon_row_fraction, BsfsOptions{}.horizon_row_fraction);
 }
 
 // The colour check (BsfsOptions::colour_check) on the shirt coloured like the background

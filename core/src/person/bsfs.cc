@@ -86,6 +86,18 @@ void ToGray(const cv::Mat& in, cv::Mat* out, const char* which) {
 
 }  // namespace
 
+std::optional<double> HorizonRowFraction(const io::CameraInfo& camera) {
+  if (camera.model != io::CameraModel::kPinhole || camera.height_px <= 0) return std::nullopt;
+  const double row = camera.cy_px + 0.5 - camera.fy_px * std::tan(camera.mount.pitch_rad);
+  if (!std::isfinite(row)) return std::nullopt;
+  return std::clamp(row / camera.height_px, 0.0, 1.0);
+}
+
+BsfsOptions WithCameraHorizon(BsfsOptions options, const io::CameraInfo& left) {
+  if (const std::optional<double> h = HorizonRowFraction(left)) options.horizon_row_fraction = *h;
+  return options;
+}
+
 BsfsTracker::BsfsTracker(const BsfsOptions& options)
     : options_(options), stereo_(options.stereo), tracker_(options.tracker) {
   std::string error;

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "otsv/image/pyramid.h"
+#include "otsv/io/logged_run.h"
 #include "otsv/klt/feature_selector.h"
 #include "otsv/klt/tracker.h"
 #include "otsv/person/control.h"
@@ -189,6 +190,18 @@ struct BsfsOptions {
 
   bool Check(std::string* error) const;
 };
+
+// BsfsOptions::horizon_row_fraction for the left camera of a rig whose tilt is known: the
+// horizon's row is cy - fy tan(pitch) (the mount's pitch, nose down positive as in
+// io::CameraMount), in the boxes' corner convention (+0.5 px), as a share of the height.
+// The person_follow rig looks up 4 degrees: row 147 of 240. The level camera's 120 put the
+// geometric box's top about 10 px above the head at 2.5-3 m when it was learnt nearer
+// (closed loop, seed 1, trial 6, its first 84 s: precision at 20 px 0.33; with the rig's
+// horizon 0.89). nullopt for a camera that is not a pinhole one (its horizon is not a row).
+std::optional<double> HorizonRowFraction(const io::CameraInfo& camera);
+// `options` with horizon_row_fraction from the left camera where HorizonRowFraction gives
+// one (the evals and the runner, whose sources describe their cameras), else unchanged.
+BsfsOptions WithCameraHorizon(BsfsOptions options, const io::CameraInfo& left);
 
 // What BSFS knows of the person in a frame (DESIGN.md's PersonTrack).
 struct PersonTrack {

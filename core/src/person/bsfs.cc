@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "otsv/base/error.h"
+#include "otsv/io/logged_run.h"
 
 namespace otsv::person {
 
@@ -325,16 +326,17 @@ bool BsfsTracker::Reacquire() {
   // disparity; when steps 2 and 3 take its features for background (the robot stopped and
   // the person moves as the background does, Fig. 4.5), the gated features' largest
   // horizontal component near the last position re-acquires it.
-  if (!options_.reacquire || !person_d_ || !stereo_input_ || frame_ - lost_frame_ > options_.reacquire_frames) {
+  const int since_loss = frame_ - lost_frame_;
+  if (!options_.reacquire || !person_d_ || !stereo_input_ || since_loss > options_.reacquire_frames) {
     return false;
   }
   // The disparity gate opens with the time since the loss, up to a wide one: a person
   // walking away from the stopped robot changes disparity fast, but not at once.
   const double radius =
-      options_.reacquire_radius_px + (ColourKnown() ? options_.reacquire_radius_growth_px * (frame_ - lost_frame_) : 0.0);
+      options_.reacquire_radius_px + (ColourKnown() ? options_.reacquire_radius_growth_px * since_loss : 0.0);
   const double gate_fraction =
       std::min(options_.reacquire_gate_fraction,
-               options_.reacquire_gate_start_fraction + options_.reacquire_gate_growth_per_frame * (frame_ - lost_frame_));
+               options_.reacquire_gate_start_fraction + options_.reacquire_gate_growth_per_frame * since_loss);
   std::vector<double> xs;
   std::vector<int> near;
   for (int i = 0; i < static_cast<int>(detection_.size()); ++i) {

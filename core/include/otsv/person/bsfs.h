@@ -36,13 +36,16 @@
 #include <vector>
 
 #include "otsv/image/pyramid.h"
-#include "otsv/io/logged_run.h"
 #include "otsv/klt/feature_selector.h"
 #include "otsv/klt/tracker.h"
 #include "otsv/person/control.h"
 #include "otsv/person/face_detector.h"
 #include "otsv/person/segmentation.h"
 #include "otsv/person/stereo_disparity.h"
+
+namespace otsv::io {
+struct CameraInfo;
+}  // namespace otsv::io
 
 namespace otsv::person {
 

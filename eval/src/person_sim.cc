@@ -77,6 +77,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   f.speed_mps = spec.speed_mps;
   f.duration_s = o.duration_s;
   f.other_walkers = o.other_walkers;
+  f.walkers_yield = o.walkers_yield;
   const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(t);
   sim::PersonFollowScenario scene = sim::MakePersonFollowScenario(f, seed);
   sim::SessionOptions so;
@@ -198,6 +199,7 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"seed", o.seed},
                            {"duration_s", o.duration_s},
                            {"other_walkers", o.other_walkers},
+                           {"walkers_yield", o.walkers_yield},
                            {"follow_distance_m", o.criterion.follow_distance_m},
                            {"lost_timeout_s", o.criterion.lost_timeout_s},
                            {"init_from_truth", o.init_from_truth},

@@ -168,6 +168,9 @@ TEST_F(PersonEvalTest, AWalkerWhoOccludesThePersonIsNotReacquiredInstead) {
   PersonSimOptions o;
   o.trials = 1;
   o.duration_s = 170.0;
+  // The walkers of this trial pass as scripted (through the robot if it is in the way):
+  // where they step round it, the crossing comes otherwise.
+  o.walkers_yield = false;
   const PersonEvalResult opening = RunPersonSimEval(o, dir_ / "opening");
   o.bsfs.reacquire_gate_start_fraction = o.bsfs.reacquire_gate_fraction;
   const PersonEvalResult open = RunPersonSimEval(o, dir_ / "open");

@@ -202,6 +202,116 @@ TEST(PersonTest, SameTimeGivesByteIdenticalFrames) {
   EXPECT_GT(cv::norm(x, Render(a, person, 1.5, CameraAtOrigin()), cv::NORM_L1), 0.0);
 }
 
+// A walker whose path runs through a robot standing in the way walks round it, never
+// nearer than the clearance (the script alone walks through it), and is back on its path
+// once past; a robot driving at a walker who stands still pushes it aside.
+TEST(YieldingWalkerTest, StepsRoundTheRobotAndBackOntoItsPath) {
+  PersonTextures names;
+  const World world = PlainWorld(Shirt::kBlue, 3, &names);
+  const auto script = std::make_shared<Person>(Walker(names, {{0, 0.1}, {10, 0.1}}, 1.0));
+  YieldingWalker walker(script, 0.8, 0.3);
+  const double dt = 1.0 / 30;
+  const Eigen::Vector2d robot(5, 0);
+  double nearest = 1e9, beside_y = 0, fastest = 0;
+  Eigen::Vector2d last = walker.PositionAt(0.0);
+  for (int k = 1; k <= 30 * 15; ++k) {
+    const double t = k * dt;
+    walker.Advance(t, robot);
+    const Eigen::Vector2d p = walker.PositionAt(t);
+    nearest = std::min(nearest, (p - robot).norm());
+    if (std::abs(p.x() - robot.x()) < 0.03) beside_y = p.y();
+    fastest = std::max(fastest, (p - last).norm() / dt);
+    last = p;
+    if (k == 30 * 5) {
+      // A camera exposed half a step earlier sees the walker half a step back.
+      const Eigen::Vector2d half = walker.OffsetAt(t - 0.5 * dt);
+      EXPECT_NEAR((half - 0.5 * (walker.OffsetAt(t) + walker.OffsetAt(t - dt))).norm(), 0.0, 1e-9);
+    }
+  }
+  EXPECT_GE(nearest, 0.8 - 1e-9);
+  EXPECT_NEAR(beside_y, 0.8, 0.02);        // round the side its path passed the robot
+  EXPECT_LE(fastest, 1.0 + 0.3 + 1e-9);  // at most 0.3 m/s faster than it walks
+  const PersonState through = script->StateAt(5.0);
+  EXPECT_LT(std::hypot(through.x_m - robot.x(), through.y_m - robot.y()), 0.11);  // the script: through it
+  EXPECT_NEAR(walker.OffsetAt(15.0).norm(), 0.0, 1e-9);  // back on the path, at its end
+  EXPECT_NEAR((walker.PositionAt(15.0) - Eigen::Vector2d(10, 0.1)).norm(), 0.0, 1e-9);
+  const auto fresh = std::dynamic_pointer_cast<YieldingWalker>(walker.Fresh());
+  ASSERT_NE(fresh, nullptr);
+  EXPECT_EQ(fresh->OffsetAt(7.0), Eigen::Vector2d::Zero());
+
+  // Standing at the end of its path; the robot drives through at 0.75 m/s.
+  YieldingWalker standing(script, 0.8, 0.3);
+  nearest = 1e9;
+  for (int k = 1; k <= 30 * 20; ++k) {
+    const double t = 11.0 + k * dt;
+    const Eigen::Vector2d at(5.0 + 0.75 * k * dt, 0.0);
+    standing.Advance(t, at);
+    nearest = std::min(nearest, (standing.PositionAt(t) - at).norm());
+  }
+  EXPECT_GE(nearest, 0.8 - 1e-9);
+
+  // Its path ends where the robot stands: it waits at the clearance, not circling round.
+  const auto to_robot = std::make_shared<Person>(Walker(names, {{0, 0}, {5, 0}}, 1.0));
+  YieldingWalker arriving(to_robot, 0.8, 0.3);
+  for (int k = 1; k <= 30 * 10; ++k) arriving.Advance(k * dt, robot);
+  const Eigen::Vector2d waiting = arriving.PositionAt(10.0);
+  EXPECT_NEAR(waiting.y(), 0.0, 1e-9);
+  EXPECT_NEAR(waiting.x(), 4.2, 1.3 * dt);  // within a step of the clearance
+  arriving.Advance(10.0 + dt, robot);
+  EXPECT_EQ(arriving.PositionAt(10.0 + dt), waiting);
+
+  EXPECT_THROW(YieldingWalker(nullptr), InputError);
+  EXPECT_THROW(YieldingWalker(script, 0.0), InputError);
+  EXPECT_THROW(YieldingWalker(script, 0.8, 0.0), InputError);
+}
+
+// Through the session: a robot standing on a walker's path; the session advances its own
+// copy of the walker, which passes round the robot and is drawn where it walks; the
+// scenario's walker is left as it was, so the scenario starts a second session afresh.
+TEST(YieldingWalkerTest, TheSessionAdvancesItsOwnWalkersWithTheRobot) {
+  Scenario s;
+  s.name = "yield";
+  PersonTextures names = AddPersonTextures(&s.world, "w_", Shirt::kWhite, 4);
+  const auto script = std::make_shared<Person>(Walker(names, {{6, 0}, {-2, 0}}, 1.0));
+  const auto walker = std::make_shared<YieldingWalker>(script, 0.8, 0.3);
+  s.world.reactive_actors.push_back(walker);
+  s.start = {0, 0, 0};
+  SessionOptions o;
+  o.width_px = 80;
+  o.height_px = 60;
+  SimSession session(s, o);
+  const auto* own = dynamic_cast<const YieldingWalker*>(session.scenario().world.reactive_actors.at(0).get());
+  ASSERT_NE(own, nullptr);
+  EXPECT_NE(own, walker.get());
+  double nearest = 1e9;
+  cv::Mat scripted_frame;
+  for (int k = 0; k < 30 * 6; ++k) {
+    session.Step(0, 0);
+    const double t = session.frame().t_s;
+    nearest = std::min(nearest, own->PositionAt(t).norm());
+    if (k == 30 * 4) {
+      // 1 m away, straight ahead: where it walks, not off to the side.
+      EXPECT_NEAR(own->OffsetAt(t).norm(), 0.0, 1e-9);
+      EXPECT_NEAR(own->PositionAt(t).x(), 6.0 - t, 1e-9);
+    }
+  }
+  EXPECT_GE(nearest, 0.8 - 1e-9);
+  EXPECT_GT(own->OffsetAt(session.frame().t_s).norm(), 0.1);  // just past the robot
+  EXPECT_EQ(walker->OffsetAt(session.frame().t_s), Eigen::Vector2d::Zero());
+  // Drawn where it is: the quads move with the offset.
+  std::vector<WorldQuad> drawn, scripted;
+  own->QuadsAt(session.frame().t_s, &drawn);
+  script->QuadsAt(session.frame().t_s, &scripted);
+  ASSERT_EQ(drawn.size(), scripted.size());
+  const Eigen::Vector2d off = own->OffsetAt(session.frame().t_s);
+  EXPECT_NEAR((drawn[0].corners_m[0] - scripted[0].corners_m[0] - Eigen::Vector3d(off.x(), off.y(), 0)).norm(), 0.0,
+              1e-9);
+  SimSession again(s, o);
+  const auto* other = dynamic_cast<const YieldingWalker*>(again.scenario().world.reactive_actors.at(0).get());
+  ASSERT_NE(other, nullptr);
+  EXPECT_EQ(other->OffsetAt(1.0), Eigen::Vector2d::Zero());
+}
+
 // Viola-Jones (Sec. 4.3) on the procedural face: five people (seeds) stand facing the
 // camera at 1-3 m, 320 x 240 with the 45-degree view of person_follow; and the back of the
 // head as a control. Two mounts: level at face height (the detector alone), and the
@@ -381,7 +491,8 @@ TEST(PeopleScenarioTest, PersonFollowStartsBehindThePersonWhoFacesTheRobot) {
     o.speed_mps = person % 2 ? 0.5 : 0.8;
     const PersonFollowScenario f = MakePersonFollowScenario(o, 2);
     EXPECT_EQ(f.scenario.name, "person_follow");
-    EXPECT_EQ(f.scenario.world.actors.size(), 1u + 3u);
+    EXPECT_EQ(f.scenario.world.actors.size(), 1u);
+    EXPECT_EQ(f.scenario.world.reactive_actors.size(), 3u);  // the other walkers
     EXPECT_EQ(f.scenario.world.actors[0].get(), f.person.get());
     EXPECT_EQ(f.person->options().speed_mps, o.speed_mps);
     // Five minutes of walking: the loop never ends, and its pass lasts minutes.

@@ -51,6 +51,7 @@ cv::Mat MakeContactSheet(const std::vector<std::string>& scenarios, std::uint32_
       // and the webcam's sensor model (its auto-gain settles over the tile's first 2 s).
       std::vector<WorldQuad> actors;
       for (const auto& actor : s.world.actors) actor->QuadsAt(t_s, &actors);
+      for (const auto& actor : s.world.reactive_actors) actor->QuadsAt(t_s, &actors);
       const cv::Mat render = camera.Capture(WorldFromCamera(BodyPoseOnGround(s.world.ground.get(), path[i]), mount), actors);
       SensorModel sensor(s.sensor, seed);
       cv::Mat tile;

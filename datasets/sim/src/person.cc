@@ -514,6 +514,72 @@ PersonTextures AddPersonTextures(World* world, const std::string& prefix, Shirt 
   return names;
 }
 
+YieldingWalker::YieldingWalker(std::shared_ptr<const Person> person, double clearance_m, double return_mps)
+    : person_(std::move(person)), clearance_m_(clearance_m), return_mps_(return_mps) {
+  if (!person_) throw InputError("yielding walker: no person");
+  if (!(clearance_m_ > 0)) throw InputError("yielding walker: clearance_m must be > 0");
+  if (!(return_mps_ > 0)) throw InputError("yielding walker: return_mps must be > 0");
+}
+
+std::shared_ptr<ReactiveActor> YieldingWalker::Fresh() const {
+  return std::make_shared<YieldingWalker>(person_, clearance_m_, return_mps_);
+}
+
+Eigen::Vector2d YieldingWalker::OffsetAt(double t_s) const {
+  if (t_s >= t_s_ || t_s_ <= prev_t_s_) return offset_;
+  if (t_s <= prev_t_s_) return prev_offset_;
+  const double a = (t_s - prev_t_s_) / (t_s_ - prev_t_s_);
+  return prev_offset_ + a * (offset_ - prev_offset_);
+}
+
+Eigen::Vector2d YieldingWalker::PositionAt(double t_s) const {
+  const PersonState st = person_->StateAt(t_s);
+  return Eigen::Vector2d(st.x_m, st.y_m) + OffsetAt(t_s);
+}
+
+void YieldingWalker::Advance(double t_s, const Eigen::Vector2d& robot_xy_m) {
+  const double dt = t_s - t_s_;
+  const PersonState st = person_->StateAt(t_s);
+  const Eigen::Vector2d scripted(st.x_m, st.y_m);
+  const Eigen::Vector2d at = PositionAt(t_s_);
+  prev_t_s_ = t_s_;
+  prev_offset_ = offset_;
+  t_s_ = t_s;
+  // The unit vector from the robot along v; on the robot's centre, the walker's left.
+  const Eigen::Vector2d left(-std::sin(st.heading_rad), std::cos(st.heading_rad));
+  auto outward = [&](const Eigen::Vector2d& v) -> Eigen::Vector2d { return v.norm() > 1e-9 ? v.normalized() : left; };
+  // Towards the scripted position, at most a little faster than the walker walks.
+  Eigen::Vector2d step = scripted - at;
+  const double reach = (person_->options().speed_mps + return_mps_) * std::max(0.0, dt);
+  if (step.norm() > reach) step *= reach / step.norm();
+  Eigen::Vector2d next = at + step;
+  if ((next - robot_xy_m).norm() < clearance_m_ && step.norm() > 0) {
+    if ((scripted - robot_xy_m).norm() >= clearance_m_) {
+      // The step leads into the clearance, the scripted place lies beyond it: round the
+      // robot along the circle, on the side the step leans to (left when straight at it).
+      const Eigen::Vector2d n = outward(at - robot_xy_m);
+      Eigen::Vector2d tangent(-n.y(), n.x());
+      if (step.dot(tangent) < -1e-12 * step.norm()) tangent = -tangent;
+      next = at + step.norm() * tangent;
+    } else {
+      next = at;  // the scripted place is where the robot is: wait
+    }
+  }
+  // Never within the clearance (the robot may have come at the walker): out to its circle.
+  if ((next - robot_xy_m).norm() < clearance_m_) next = robot_xy_m + clearance_m_ * outward(next - robot_xy_m);
+  offset_ = next - scripted;
+}
+
+void YieldingWalker::QuadsAt(double t_s, std::vector<WorldQuad>* quads) const {
+  const std::size_t first = quads->size();
+  person_->QuadsAt(t_s, quads);
+  const Eigen::Vector2d o = OffsetAt(t_s);
+  if (o.isZero(0.0)) return;
+  for (std::size_t i = first; i < quads->size(); ++i) {
+    for (Eigen::Vector3d& c : (*quads)[i].corners_m) c += Eigen::Vector3d(o.x(), o.y(), 0.0);
+  }
+}
+
 bool VanOptions::Check(std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error != nullptr) *error = what;

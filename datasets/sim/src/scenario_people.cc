@@ -252,7 +252,8 @@ PersonFollowScenario MakePersonFollowScenario(const PersonFollowOptions& o, std:
   out.person = std::make_shared<Person>(p);
   w.actors.push_back(out.person);
 
-  // Other walkers: loops across the hall at their own pace, some crossing the lanes.
+  // Other walkers: loops across the hall at their own pace, some crossing the lanes; they
+  // step round the robot (YieldingWalker) rather than walk through it.
   std::uniform_real_distribution<double> ux(0.0, 30.0), uy(0.0, 20.0), speed(0.6, 1.3), start(0.0, 20.0);
   const Shirt others[] = {Shirt::kTextured, Shirt::kBlue, Shirt::kWhite, Shirt::kYellow, Shirt::kTextured};
   for (int k = 0; k < o.other_walkers; ++k) {
@@ -265,7 +266,12 @@ PersonFollowScenario MakePersonFollowScenario(const PersonFollowOptions& o, std:
     q.shoulder_width_m = 0.36 + 0.08 * along(rng);
     q.textures = AddPersonTextures(&w, "walker" + std::to_string(k) + "_", others[k % 5],
                                    static_cast<std::uint32_t>(rng()));
-    w.actors.push_back(std::make_shared<Person>(q));
+    auto walker = std::make_shared<Person>(q);
+    if (o.walkers_yield) {
+      w.reactive_actors.push_back(std::make_shared<YieldingWalker>(std::move(walker)));
+    } else {
+      w.actors.push_back(std::move(walker));
+    }
   }
 
   // The robot starts behind the person, looking along the first lane.

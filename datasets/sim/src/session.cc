@@ -69,6 +69,8 @@ SimSession::SimSession(Scenario scenario, const SessionOptions& options)
       robot_(options.start.value_or(scenario_.start), options.robot, options.seed) {
   std::string error;
   if (!options.Check(&error)) throw InputError("sim session: " + error);
+  // This session's own walkers who answer the robot, as they stand at the start.
+  for (auto& actor : scenario_.world.reactive_actors) actor = actor->Fresh();
   if (!options.textures_dir.empty()) {
     if (!std::filesystem::is_directory(options.textures_dir)) {
       throw InputError(options.textures_dir, "--textures: not a folder");
@@ -167,6 +169,7 @@ void SimSession::RenderFrame() {
     if (t_s != quads_t_s) {
       dynamic.clear();
       for (const auto& actor : scenario_.world.actors) actor->QuadsAt(t_s, &dynamic);
+      for (const auto& actor : scenario_.world.reactive_actors) actor->QuadsAt(t_s, &dynamic);
       quads_t_s = t_s;
     }
     frame_.images[i] = cameras_[i]->Capture(sim::WorldFromCamera(body, camera_infos_[i].mount), dynamic);
@@ -188,6 +191,9 @@ const SimFrame& SimSession::Step(double v_mps, double omega_radps) {
   frame_.truth = robot_.true_pose();
   frame_.odometry = robot_.odometry();
   frame_.body = BodyPoseOnGround(scenario_.world.ground.get(), frame_.truth);
+  for (const auto& actor : scenario_.world.reactive_actors) {
+    actor->Advance(frame_.t_s, Eigen::Vector2d(frame_.truth.x_m, frame_.truth.y_m));
+  }
   RenderFrame();
   return frame_;
 }

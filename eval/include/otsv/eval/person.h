@@ -74,6 +74,7 @@ struct PersonSimOptions {
   std::uint32_t seed = 1;
   double duration_s = 300.0;  // Sec. 4.5: "approximately five minutes"
   int other_walkers = 3;
+  bool walkers_yield = true;  // sim::PersonFollowOptions::walkers_yield
   int width_px = 320;
   int height_px = 240;
   person::BsfsOptions bsfs;

@@ -14,7 +14,10 @@
 // Van: a box vehicle (body, windscreen and side windows, four wheels) driving a straight
 // line at constant speed.
 //
-// Both are Actors (otsv/sim/world.h): deterministic in t_s, textured by World::textures
+// YieldingWalker: a Person who steps round the robot rather than walk through it (a
+// ReactiveActor, otsv/sim/world.h; person_follow's other walkers).
+//
+// Person and Van are Actors (otsv/sim/world.h): deterministic in t_s, textured by World::textures
 // names that the scenario must define (AddPersonTextures makes a set for one person).
 //
 // Ground truth (PersonTruthAt): where the person is, its heading, and what a camera sees of
@@ -154,6 +157,40 @@ class Person : public Actor {
   double pass_s_ = 0, path_m_ = 0, step_m_ = 0;
 };
 
+// A walker who gives way to the robot (ours): people walking about a hall step round a
+// robot, where a scripted path alone would walk them through it and put its cameras inside
+// a body for a second (seen in person_follow before this). Each step the walker heads for
+// its scripted position, at most return_mps faster than its own pace; a step that would
+// bring it within clearance_m of the robot's centre goes round the robot instead (along
+// that circle, on the side the step leans to; it waits where its scripted place itself is
+// that near), and a robot that comes at it pushes it out to the circle. So no walker is
+// ever within clearance_m of the robot; one whose path runs through the robot walks round
+// it, falls behind its script by the detour and catches up.
+// The followed person of person_follow is not one: its truth is its script's.
+class YieldingWalker : public ReactiveActor {
+ public:
+  // Throws InputError for a null person, or clearance_m or return_mps not > 0.
+  explicit YieldingWalker(std::shared_ptr<const Person> person, double clearance_m = 0.8,
+                          double return_mps = 0.3);
+
+  void QuadsAt(double t_s, std::vector<WorldQuad>* quads) const override;
+  void Advance(double t_s, const Eigen::Vector2d& robot_xy_m) override;
+  std::shared_ptr<ReactiveActor> Fresh() const override;
+
+  // Where the walker stands at session time t_s: the script's position plus the offset
+  // (within the last step, between the offsets at its ends; zero before any Advance).
+  Eigen::Vector2d PositionAt(double t_s) const;
+  Eigen::Vector2d OffsetAt(double t_s) const;
+  const Person& person() const { return *person_; }
+
+ private:
+  std::shared_ptr<const Person> person_;
+  double clearance_m_, return_mps_;
+  // The session's time and the offset at the last Advance and the one before.
+  double t_s_ = 0, prev_t_s_ = 0;
+  Eigen::Vector2d offset_ = Eigen::Vector2d::Zero(), prev_offset_ = Eigen::Vector2d::Zero();
+};
+
 // The image of a person as `camera` sees it from world_from_camera at t_s.
 PersonView ViewPerson(const Person& person, double t_s, const SimCamera& camera,
                       const Eigen::Isometry3d& world_from_camera);
@@ -262,6 +299,9 @@ struct PersonFollowOptions {
   double speed_mps = 0.8;     // Sec. 4.5: 0.5 or 0.8
   double duration_s = 300.0;  // "approximately five minutes"
   int other_walkers = 3;      // "other people walking around"
+  // They step round the robot (YieldingWalker); off: they walk their paths whatever it
+  // does, through it if it is in the way (as before 2026-12-22).
+  bool walkers_yield = true;
   // Robot start: this far behind the person, along the first leg of its path.
   double start_behind_m = 1.75;
 
@@ -274,7 +314,8 @@ Shirt PersonFollowShirt(int person);
 
 struct PersonFollowScenario {
   Scenario scenario;
-  // The person to follow (also the first of scenario.world.actors).
+  // The person to follow (also scenario.world.actors' only one; the other walkers are
+  // YieldingWalkers in scenario.world.reactive_actors).
   std::shared_ptr<const Person> person;
 };
 

@@ -107,6 +107,19 @@ class Actor {
   virtual void QuadsAt(double t_s, std::vector<WorldQuad>* quads) const = 0;
 };
 
+// An actor that answers the robot (ours: a walker who steps round it, otsv/sim/person.h).
+// SimSession calls Advance once per step, after moving the robot and before rendering,
+// with the step's end time and the robot's true position; QuadsAt then draws the actor as
+// it stands after that step (t_s back to the step's start for a camera exposed earlier).
+// Never advanced (a contact sheet), it is where its script puts it at t_s. It holds state,
+// so each SimSession works on its own Fresh() copy and a scenario can start many sessions.
+class ReactiveActor : public Actor {
+ public:
+  virtual void Advance(double t_s, const Eigen::Vector2d& robot_xy_m) = 0;
+  // A copy as it stands before its first Advance.
+  virtual std::shared_ptr<ReactiveActor> Fresh() const = 0;
+};
+
 struct World {
   cv::Scalar background_bgr{200, 190, 180};
   // A polished floor: the quads in the plane z = 0 mirror the scene with this weight
@@ -118,6 +131,8 @@ struct World {
   std::shared_ptr<const GroundModel> ground;
   // Moving things; their textures are in `textures` too.
   std::vector<std::shared_ptr<const Actor>> actors;
+  // Moving things that answer the robot, drawn like `actors`.
+  std::vector<std::shared_ptr<ReactiveActor>> reactive_actors;
   // Where the world's (x east, y north, z up) frame sits on the globe, for simulated GNSS;
   // none indoors.
   std::optional<io::GeodeticOrigin> geodetic_origin;

@@ -3,6 +3,8 @@
 //   otsv eval person --otb DIR --out OUT [--jobs N] [--shard K/N]   OTB mono sequences and stored results
 //   otsv eval person --sim person_follow --trials 10 --seed S --out DIR [--jobs N]   closed loop
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -23,6 +25,7 @@ struct PersonArgs {
   std::string shard;
   bool no_face = false;
   bool colour_check = person::BsfsOptions{}.colour_check;
+  person::ControlOptions control;
   bool quiet = false;
 };
 
@@ -52,9 +55,13 @@ int RunPerson(const PersonArgs& a) {
     if (!o.Check(&error)) throw UsageError(error);
     r = eval::RunPersonOtbEval(a.otb_dir, o, a.out_dir);
   } else {
+    if (!(a.control.k1 >= 0)) throw UsageError("--k1 must be >= 0");
+    if (!(a.control.k2 >= 0)) throw UsageError("--k2 must be >= 0");
+    if (!(a.control.stop_disparity_px > 0)) throw UsageError("--stop-disparity must be > 0");
     person::BsfsOptions bsfs;
     bsfs.use_face = !a.no_face;
     bsfs.colour_check = a.colour_check;
+    bsfs.control = a.control;
     bsfs.face.cascade_path = a.cascade;
     if (bsfs.use_face && a.cascade.empty()) throw UsageError("--cascade: the face cascade path is empty");
     if (!a.seq_dir.empty()) {
@@ -118,6 +125,16 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
   cmd->add_flag("--colour-check,!--no-colour-check", a->colour_check,
                 "BSFS with (the default) or without the shirt's colour as a check of identity "
                 "(BsfsOptions::colour_check)");
+  cmd->add_option("--k1", a->control.k1,
+                  fmt::format("--sim: Eq. (4.5)'s K1: driving speed K1 (1/d - 1/d_stop) in units of {:g} m/s, d the "
+                              "person's disparity, px",
+                              a->control.drive_unit_mps))
+      ->capture_default_str();
+  cmd->add_option("--k2", a->control.k2, "--sim: Eq. (4.5)'s K2, turning speed K2 p d (p px from the centre)")
+      ->capture_default_str();
+  cmd->add_option("--stop-disparity", a->control.stop_disparity_px,
+                  "--sim: no forward speed at or above this disparity of the person, px (ours)")
+      ->capture_default_str();
   cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
   table->Add(cmd, [a] { return RunPerson(*a); });
 }

@@ -206,6 +206,8 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"jobs", o.jobs},
                            {"k1", o.bsfs.control.k1},
                            {"k2", o.bsfs.control.k2},
+                           {"drive_unit_mps", o.bsfs.control.drive_unit_mps},
+                           {"stop_disparity_px", o.bsfs.control.stop_disparity_px},
                            {"robot", "P3-AT limits 0.75 m/s, 30 deg/s"}};
   if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
   result.table.Write(out_dir / "trials.csv");

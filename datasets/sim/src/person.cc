@@ -545,7 +545,8 @@ void YieldingWalker::Advance(double t_s, const Eigen::Vector2d& robot_xy_m) {
   prev_t_s_ = t_s_;
   prev_offset_ = offset_;
   t_s_ = t_s;
-  // The unit vector from the robot along v; on the robot's centre, the walker's left.
+  // outward(v): the unit vector along v (v from the robot's centre); on the centre itself,
+  // the walker's left.
   const Eigen::Vector2d left(-std::sin(st.heading_rad), std::cos(st.heading_rad));
   auto outward = [&](const Eigen::Vector2d& v) -> Eigen::Vector2d { return v.norm() > 1e-9 ? v.normalized() : left; };
   // Towards the scripted position, at most a little faster than the walker walks.

@@ -2,6 +2,7 @@
 //   otsv eval person --seq DIR --out OUT [--jobs N] [--shard K/N]   open loop on a stereo sequence with truth
 //   otsv eval person --otb DIR --out OUT [--jobs N] [--shard K/N]   OTB mono sequences and stored results
 //   otsv eval person --sim person_follow --trials 10 --seed S --out DIR [--jobs N]   closed loop
+//     [--follower bsfs|perfect]   perfect: driven from the ground truth (the robot's limits alone)
 
 #include <fmt/format.h>
 
@@ -26,6 +27,7 @@ struct PersonArgs {
   bool no_face = false;
   bool colour_check = person::BsfsOptions{}.colour_check;
   person::ControlOptions control;
+  std::string follower = "bsfs";
   bool quiet = false;
 };
 
@@ -76,6 +78,11 @@ int RunPerson(const PersonArgs& a) {
     } else {
       eval::PersonSimOptions o = a.sim;
       o.scenario = a.scenario;
+      if (a.follower == "perfect") {
+        o.follower = eval::PersonSimOptions::Follower::kPerfect;
+      } else if (a.follower != "bsfs") {
+        throw UsageError("--follower must be bsfs or perfect, not '" + a.follower + "'");
+      }
       o.bsfs = bsfs;
       o.progress = progress;
       if (!a.shard.empty()) o.shard = ParseShardOption(a.shard);
@@ -134,6 +141,13 @@ void AddEvalPersonCommand(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   cmd->add_option("--stop-disparity", a->control.stop_disparity_px,
                   "--sim: no forward speed at or above this disparity of the person, px (ours)")
+      ->capture_default_str();
+  cmd->add_option("--follower", a->follower,
+                  "--sim: who drives the robot: bsfs (from the images), or perfect (from the ground truth, no "
+                  "vision: what the robot's limits allow)")
+      ->capture_default_str();
+  cmd->add_option("--perfect-distance", a->sim.perfect_distance_m,
+                  "--sim --follower perfect: the distance it keeps from the person, m")
       ->capture_default_str();
   cmd->add_flag("--quiet", a->quiet, "No progress lines on stderr");
   table->Add(cmd, [a] { return RunPerson(*a); });

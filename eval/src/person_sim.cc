@@ -1,7 +1,9 @@
 // `otsv eval person --sim person_follow`: closed loop (Sec. 4.5). Each trial builds the
 // person_follow scenario for one person and speed, drives the simulated P3-AT by the BSFS
 // command of Eq. (4.5) from the stereo rig's images, and checks against the simulator's
-// ground truth that the person stays in view and within following distance.
+// ground truth that the person stays in view and within following distance. With
+// Follower::kPerfect the ground truth drives instead (no vision): what the robot's limits
+// allow on the same trials.
 
 #include <fmt/format.h>
 
@@ -15,6 +17,7 @@
 #include "otsv/eval/parallel.h"
 #include "otsv/eval/tracking_metrics.h"
 #include "otsv/sim/person.h"
+#include "otsv/sim/person_sequence.h"
 #include "otsv/sim/session.h"
 
 namespace otsv::eval {
@@ -31,6 +34,10 @@ bool PersonSimOptions::Check(std::string* error) const {
   if (jobs < 1) return fail("--jobs must be >= 1");
   if (width_px < 64 || height_px < 48) return fail("image size too small");
   if (!criterion.Check(error)) return false;
+  if (follower == Follower::kPerfect &&
+      !(perfect_distance_m >= 0.8 && perfect_distance_m <= criterion.follow_distance_m)) {
+    return fail("--perfect-distance must be 0.8 m to the following distance");
+  }
   if (log_every < 1) return fail("log_every must be >= 1");
   return bsfs.Check(error);
 }
@@ -90,6 +97,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   person::BsfsTracker bsfs(person::WithCameraHorizon(o.bsfs, session.cameras()[0]));
   CsvTable log({"t_s", "mode", "features", "disparity_px", "true_disparity_px", "centre_error_px", "v_mps",
                 "omega_radps", "distance_m", "in_view"});
+  const bool perfect = o.follower == PersonSimOptions::Follower::kPerfect;
   TrialOutcome out;
   const int frames = static_cast<int>(std::lround(o.duration_s / session.dt_s()));
   sim::FollowJudge judge(o.criterion);
@@ -99,11 +107,17 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
     const sim::PersonTruth truth =
         sim::PersonTruthAt(*person, frame.t_s, session.camera(0), session.WorldFromCamera(0), session.camera(1),
                            session.WorldFromCamera(1), so.stereo_baseline_m);
-    const auto t0 = Clock::now();
-    const person::BsfsFrame r = k == 0 && o.init_from_truth
-                                    ? bsfs.Initialize(frame.images[0], frame.images[1], truth.left.box)
-                                    : bsfs.Process(frame.images[0], frame.images[1]);
-    out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    person::BsfsFrame r;
+    if (perfect) {
+      const Eigen::Vector2d c =
+          sim::PerfectFollowCommand(*person, frame.t_s, session.dt_s(), frame.truth, o.perfect_distance_m, so.robot);
+      r.command = {c.x(), c.y()};
+    } else {
+      const auto t0 = Clock::now();
+      r = k == 0 && o.init_from_truth ? bsfs.Initialize(frame.images[0], frame.images[1], truth.left.box)
+                                      : bsfs.Process(frame.images[0], frame.images[1]);
+      out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
     ++out.frames;
     const bool in_view = truth.left.torso_in_image;
     out.frames_in_view += in_view;
@@ -115,7 +129,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
     judge.Add(truth, session.dt_s());
     if (k % o.log_every == 0) {
       const bool both = r.track.found && truth.left.box.area() > 0;
-      log.AddRow({FormatNumber(frame.t_s), std::string(person::ToString(r.track.mode)),
+      log.AddRow({FormatNumber(frame.t_s), perfect ? "none" : std::string(person::ToString(r.track.mode)),
                   std::to_string(r.track.features_kept), FormatNumber(r.track.disparity_px),
                   FormatNumber(truth.rig_disparity_px), both ? FormatNumber(CentreError(truth.left.box, r.track.box)) : "",
                   FormatNumber(r.command.v_mps), FormatNumber(r.command.omega_radps),
@@ -189,8 +203,11 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
   result.summary.metrics["trials"] = owned.size();
   result.summary.metrics["trials_succeeded"] = succeeded;
   result.summary.metrics["per_trial"] = per_trial;
-  result.summary.timing[fmt::format("fps_bsfs_{}x{}", o.width_px, o.height_px)] =
-      bsfs_s > 0 ? static_cast<double>(frames) / bsfs_s : 0.0;
+  const bool perfect = o.follower == PersonSimOptions::Follower::kPerfect;
+  if (!perfect) {
+    result.summary.timing[fmt::format("fps_bsfs_{}x{}", o.width_px, o.height_px)] =
+        bsfs_s > 0 ? static_cast<double>(frames) / bsfs_s : 0.0;
+  }
   result.summary.timing["frames"] = frames;
   result.summary.timing["wall_s"] = std::chrono::duration<double>(Clock::now() - wall0).count();
   result.summary.config = {{"mode", "sim"},
@@ -208,7 +225,9 @@ PersonEvalResult RunPersonSimEval(const PersonSimOptions& o, const fs::path& out
                            {"k2", o.bsfs.control.k2},
                            {"drive_unit_mps", o.bsfs.control.drive_unit_mps},
                            {"stop_disparity_px", o.bsfs.control.stop_disparity_px},
-                           {"robot", "P3-AT limits 0.75 m/s, 30 deg/s"}};
+                           {"robot", "P3-AT limits 0.75 m/s, 30 deg/s"},
+                           {"follower", perfect ? "perfect" : "bsfs"}};
+  if (perfect) result.summary.config["perfect_distance_m"] = o.perfect_distance_m;
   if (!o.shard.All()) result.summary.config["shard"] = o.shard.ToString();
   result.table.Write(out_dir / "trials.csv");
   WriteSummary(out_dir, result.summary);

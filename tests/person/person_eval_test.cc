@@ -3,8 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <string>
 
+#include "otsv/eval/csv_reader.h"
 #include "otsv/eval/shard.h"
 #include "otsv/image/image_io.h"
 #include "otsv/sim/person_sequence.h"
@@ -179,6 +182,41 @@ TEST_F(PersonEvalTest, AWalkerWhoOccludesThePersonIsNotReacquiredInstead) {
   EXPECT_EQ(opening.summary.metrics.at("trials_succeeded").get<int>(), 1) << a.dump();
   EXPECT_EQ(open.summary.metrics.at("trials_succeeded").get<int>(), 0) << b.dump();
   EXPECT_GT(b.at("time_followed_s").get<double>(), 160.0) << b.dump();  // the same loss, not another
+}
+
+// The perfect follower (PersonSimOptions::Follower::kPerfect, --follower perfect): the
+// robot driven from the ground truth, no vision in the loop. Trial 1's person walks the
+// first lane at 0.8 m/s, faster than the P3-AT's 0.75 m/s: starting 1.75 m behind and
+// keeping 2 m, the robot falls behind along the 24 m lane (3.58 m at its end) and still
+// succeeds, so the robot's limits allow the 0.8 m/s trials (over 300 s, seed 1: 10 of 10,
+// the README). The summary says who drove and has no BSFS frame rate.
+TEST_F(PersonEvalTest, ThePerfectFollowerKeepsUpWithTheFastWalker) {
+  PersonSimOptions o;
+  o.trials = 2;
+  o.shard = {1, 2};  // trial 1 only (0-based index 1 of 2)
+  o.duration_s = 36.0;
+  o.follower = PersonSimOptions::Follower::kPerfect;
+  o.width_px = 160;  // no vision: the images only cost time
+  o.height_px = 120;
+  const PersonEvalResult r = RunPersonSimEval(o, dir_ / "perfect");
+  const auto& t = r.summary.metrics.at("per_trial").at(0);
+  ASSERT_EQ(t.at("trial").get<int>(), 1);
+  EXPECT_DOUBLE_EQ(t.at("speed_mps").get<double>(), 0.8);
+  EXPECT_EQ(r.summary.metrics.at("trials_succeeded").get<int>(), 1) << t.dump();
+  EXPECT_EQ(r.summary.config.at("follower"), "perfect");
+  EXPECT_FALSE(r.summary.timing.contains("fps_bsfs_160x120"));
+  const CsvData log = ReadCsvFile(dir_ / "perfect" / "trial_01.csv");
+  const auto column = std::find(log.header.begin(), log.header.end(), "distance_m") - log.header.begin();
+  double farthest = 0;
+  for (const auto& row : log.rows) farthest = std::max(farthest, std::stod(row[static_cast<std::size_t>(column)]));
+  EXPECT_GT(farthest, 3.0);  // the walker is faster than the robot
+  EXPECT_LT(farthest, 4.0);
+  o.perfect_distance_m = 4.5;
+  std::string error;
+  EXPECT_FALSE(o.Check(&error));
+  EXPECT_THAT(error, HasSubstr("--perfect-distance"));
+  o.follower = PersonSimOptions::Follower::kBsfs;  // unused then
+  EXPECT_TRUE(o.Check(&error)) << error;
 }
 
 }  // namespace

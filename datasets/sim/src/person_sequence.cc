@@ -74,10 +74,22 @@ std::string PersonLine(std::int64_t t_ns, const PersonTruth& t) {
                      t.state.heading_rad, t.state.speed_mps);
 }
 
-// The perfect follower: it knows the person's position and velocity and steers to keep
-// `distance_m` from the person's torso, the person centred in view.
-Eigen::Vector2d FollowCommand(const Person& person, double t_s, double dt_s, const Pose2& robot,
-                              double distance_m, const RobotOptions& limits) {
+PoseRpy LerpBody(const PoseRpy& a, const PoseRpy& b, double s) {
+  auto angle = [&](double x, double y) { return x + s * std::remainder(y - x, 2.0 * std::numbers::pi); };
+  PoseRpy p;
+  p.x_m = a.x_m + s * (b.x_m - a.x_m);
+  p.y_m = a.y_m + s * (b.y_m - a.y_m);
+  p.z_m = a.z_m + s * (b.z_m - a.z_m);
+  p.roll_rad = angle(a.roll_rad, b.roll_rad);
+  p.pitch_rad = angle(a.pitch_rad, b.pitch_rad);
+  p.yaw_rad = angle(a.yaw_rad, b.yaw_rad);
+  return p;
+}
+
+}  // namespace
+
+Eigen::Vector2d PerfectFollowCommand(const Person& person, double t_s, double dt_s, const Pose2& robot,
+                                     double distance_m, const RobotOptions& limits) {
   const PersonState now = person.StateAt(t_s), next = person.StateAt(t_s + dt_s);
   const Eigen::Vector2d p(now.x_m, now.y_m), r(robot.x_m, robot.y_m);
   const Eigen::Vector2d v_person = (Eigen::Vector2d(next.x_m, next.y_m) - p) / dt_s;
@@ -93,20 +105,6 @@ Eigen::Vector2d FollowCommand(const Person& person, double t_s, double dt_s, con
   const double omega = std::clamp(bearing_rate + 3.0 * bearing, -limits.max_turn_radps, limits.max_turn_radps);
   return {v, omega};
 }
-
-PoseRpy LerpBody(const PoseRpy& a, const PoseRpy& b, double s) {
-  auto angle = [&](double x, double y) { return x + s * std::remainder(y - x, 2.0 * std::numbers::pi); };
-  PoseRpy p;
-  p.x_m = a.x_m + s * (b.x_m - a.x_m);
-  p.y_m = a.y_m + s * (b.y_m - a.y_m);
-  p.z_m = a.z_m + s * (b.z_m - a.z_m);
-  p.roll_rad = angle(a.roll_rad, b.roll_rad);
-  p.pitch_rad = angle(a.pitch_rad, b.pitch_rad);
-  p.yaw_rad = angle(a.yaw_rad, b.yaw_rad);
-  return p;
-}
-
-}  // namespace
 
 bool PersonSequenceOptions::Check(std::string* error) const {
   auto fail = [&](const std::string& what) {
@@ -207,7 +205,7 @@ PersonSequenceResult WritePersonSequence(const PersonSequenceOptions& o, const f
     result.max_distance_m = std::max(result.max_distance_m, truth.left.distance_m);
     progress.Tick();
     if (k + 1 < o.frames) {
-      const Eigen::Vector2d cmd = FollowCommand(*person, frame.t_s, dt, frame.truth, o.follow_distance_m, o.robot);
+      const Eigen::Vector2d cmd = PerfectFollowCommand(*person, frame.t_s, dt, frame.truth, o.follow_distance_m, o.robot);
       previous_body = frame.body;
       session.Step(cmd.x(), cmd.y());
     }

@@ -78,6 +78,12 @@ struct PersonSimOptions {
   int width_px = 320;
   int height_px = 240;
   person::BsfsOptions bsfs;
+  // Who drives the robot: BSFS from the images (kBsfs), or the perfect follower of
+  // otsv/sim/person_sequence.h from the ground truth, keeping perfect_distance_m from the
+  // person (kPerfect; no vision: what the robot's limits allow on the scenario).
+  enum class Follower { kBsfs, kPerfect };
+  Follower follower = Follower::kBsfs;
+  double perfect_distance_m = 2.0;
   // Start BSFS from the person's true box in the first frame (the dissertation's person
   // faced the robot to initialise, Sec. 4.5; persons 1 and 5 here rarely face it). Off:
   // BSFS must find the person itself (face or motion).

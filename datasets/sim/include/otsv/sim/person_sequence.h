@@ -21,12 +21,22 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core/types.hpp>
 
 #include "otsv/sim/person.h"
 #include "otsv/sim/robot.h"
 
 namespace otsv::sim {
+
+// The perfect follower (ground truth): the command (v, omega) that keeps the robot
+// `distance_m` from the torso of `person` with the person centred in view, from the
+// person's position and velocity at t_s (feed-forward of its radial speed and bearing
+// rate plus proportional terms), clamped to `limits`. It drives the recording robot of
+// `otsv sim person`, and in `otsv eval person --sim --follower perfect` it measures what
+// the robot's limits allow on a scenario, with no vision in the loop.
+Eigen::Vector2d PerfectFollowCommand(const Person& person, double t_s, double dt_s, const Pose2& robot,
+                                     double distance_m, const RobotOptions& limits);
 
 struct PersonSequenceOptions {
   std::uint32_t seed = 1;

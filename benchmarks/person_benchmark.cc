@@ -54,8 +54,10 @@ const Sequence& GetSequence() {
   return s;
 }
 
-// Tracking mode (arg 1: started from the first true box, as the eval does) or detection
-// from nothing (arg 0). The sequence restarts, untimed, when it runs out.
+// Tracking mode (first arg 1: started from the first true box, as the eval does) or
+// detection from nothing (0); second arg 0: without the rig's disparity offset estimate
+// (BsfsOptions::estimate_disparity_offset, its cost in the same run). The sequence
+// restarts, untimed, when it runs out.
 void BM_BsfsFrame320x240(benchmark::State& state) {
   const Sequence& s = GetSequence();
   if (s.left.size() < 2) {
@@ -63,13 +65,15 @@ void BM_BsfsFrame320x240(benchmark::State& state) {
     return;
   }
   const bool from_box = state.range(0) != 0;
+  otsv::person::BsfsOptions options;
+  options.estimate_disparity_offset = state.range(1) != 0;
   std::unique_ptr<otsv::person::BsfsTracker> bsfs;
   std::size_t k = s.left.size();
   int tracked = 0;
   for (auto _ : state) {
     if (k == s.left.size()) {
       state.PauseTiming();
-      bsfs = std::make_unique<otsv::person::BsfsTracker>(otsv::person::BsfsOptions{});
+      bsfs = std::make_unique<otsv::person::BsfsTracker>(options);
       if (from_box) bsfs->Initialize(s.left[0], s.right[0], s.truth[0]);
       k = from_box ? 1 : 0;
       state.ResumeTiming();
@@ -81,7 +85,7 @@ void BM_BsfsFrame320x240(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());  // items/s = stereo frames per second
   state.counters["tracked_share"] = static_cast<double>(tracked) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_BsfsFrame320x240)->Arg(1)->Arg(0);
+BENCHMARK(BM_BsfsFrame320x240)->Args({1, 1})->Args({1, 0})->Args({0, 1});
 
 }  // namespace
 

@@ -96,7 +96,7 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   sim::SimSession session(std::move(scene.scenario), so);
   person::BsfsTracker bsfs(person::WithCameraHorizon(o.bsfs, session.cameras()[0]));
   CsvTable log({"t_s", "mode", "features", "disparity_px", "true_disparity_px", "centre_error_px", "v_mps",
-                "omega_radps", "distance_m", "in_view"});
+                "omega_radps", "distance_m", "in_view", "disparity_offset_px", "true_disparity_offset_px"});
   const bool perfect = o.follower == PersonSimOptions::Follower::kPerfect;
   TrialOutcome out;
   const int frames = static_cast<int>(std::lround(o.duration_s / session.dt_s()));
@@ -133,7 +133,9 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
                   std::to_string(r.track.features_kept), FormatNumber(r.track.disparity_px),
                   FormatNumber(truth.rig_disparity_px), both ? FormatNumber(CentreError(truth.left.box, r.track.box)) : "",
                   FormatNumber(r.command.v_mps), FormatNumber(r.command.omega_radps),
-                  FormatNumber(truth.left.distance_m), in_view ? "1" : "0"});
+                  FormatNumber(truth.left.distance_m), in_view ? "1" : "0",
+                  FormatNumber(r.track.disparity_offset_px),
+                  FormatNumber(truth.rig_disparity_px - truth.disparity_px)});
     }
     if (judge.failed()) break;
     if (k < frames) session.Step(r.command.v_mps, r.command.omega_radps);

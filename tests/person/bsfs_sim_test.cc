@@ -187,6 +187,50 @@ TEST(BsfsColourTest, AShirtColouredLikeTheBackgroundLeavesTheColourCheckOff) {
   std::filesystem::remove_all(dir);
 }
 
+// The rig's disparity offset (BsfsOptions::estimate_disparity_offset) against the
+// simulator's: the right camera's small yaw adds about rig_disparity_px - disparity_px to
+// every disparity, by seed from -2.7 to +2.8 px. The estimate is the far background's
+// disparity, so it lies at the offset or a little above it (the hall's far walls, 20-35 m
+// away, are 0.6-1.1 px on this rig); the command of Eq. (4.5) takes the person's disparity
+// less it, and without the estimate nothing is subtracted.
+TEST(BsfsOffsetTest, TheRigsDisparityOffsetIsTheFarBackgroundsDisparity) {
+  const std::filesystem::path dir = testing::MakeTempDir("bsfs_offset");
+  double lowest = 1e9, highest = -1e9;
+  for (const std::uint32_t seed : {1u, 2u, 4u}) {
+    SCOPED_TRACE(seed);
+    sim::PersonSequenceOptions so;
+    so.seed = seed;
+    so.frames = 61;  // three samples: frames 0, 30 and 60
+    sim::WritePersonSequence(so, dir / "seq");
+    const io::LoggedRun run = io::ReadLoggedRun(dir / "seq");
+    const std::vector<sim::PersonCsvRow> rows = sim::ReadPersonCsv(dir / "seq" / "person.csv");
+    BsfsOptions o;
+    BsfsOptions none = o;
+    none.estimate_disparity_offset = false;
+    BsfsTracker bsfs(o), plain(none);
+    BsfsFrame f, g;
+    for (std::size_t k = 0; k < run.frames.size(); ++k) {
+      const cv::Mat left = io::LoadFrameImage(run, k, 0), right = io::LoadFrameImage(run, k, 1);
+      f = k == 0 ? bsfs.Initialize(left, right, rows[0].box_left) : bsfs.Process(left, right);
+      g = k == 0 ? plain.Initialize(left, right, rows[0].box_left) : plain.Process(left, right);
+    }
+    const double truth = rows.back().rig_disparity_px - rows.back().disparity_px;
+    lowest = std::min(lowest, truth);
+    highest = std::max(highest, truth);
+    EXPECT_GE(f.track.disparity_offset_px, truth - 0.3);
+    EXPECT_LE(f.track.disparity_offset_px, truth + 1.2);
+    EXPECT_EQ(g.track.disparity_offset_px, 0.0);
+    ASSERT_TRUE(f.track.found);
+    const double p = f.track.box.x + 0.5 * f.track.box.width - 160.0;
+    const Command c = PersonCommand(p, f.track.disparity_px - f.track.disparity_offset_px, false, o.control);
+    EXPECT_DOUBLE_EQ(f.command.v_mps, c.v_mps);
+    EXPECT_DOUBLE_EQ(f.command.omega_radps, c.omega_radps);
+    std::filesystem::remove_all(dir / "seq");
+  }
+  EXPECT_GT(highest - lowest, 1.5);  // the seeds' rigs differ
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BsfsInputTest, ImagesOfDifferentSizesAreAClearError) {
   BsfsOptions o;
   o.use_face = false;

@@ -121,12 +121,16 @@ TEST_F(PersonEvalTest, StoredOtbResultsReproduceTheReadmeFigures) {
 // away from the stopped robot. The untextured back has features only at its sides and on
 // the head; with re-acquisition's gap scaled by the disparity BSFS finds them again and
 // follows (the first 12 s); with the segmentation's fixed 18 px gap it does not, and the
-// person is too far after 6.5 s (the README's table before this change).
+// person is too far after 6.5 s (the README's table before this change). Run without the
+// rig's disparity offset (BsfsOptions::estimate_disparity_offset, since 2026-12-24): with
+// it the robot's speed differs from the start and neither variant loses the person in
+// these 12 s.
 TEST_F(PersonEvalTest, ThePersonWalkingAwayFromTheStoppedRobotIsFoundAgain) {
   PersonSimOptions o;
   o.trials = 2;
   o.shard = {1, 2};  // trial 1 only (0-based index 1 of 2)
   o.duration_s = 12.0;
+  o.bsfs.estimate_disparity_offset = false;
   const PersonEvalResult scaled = RunPersonSimEval(o, dir_ / "scaled");
   o.bsfs.reacquire_gap_per_disparity = 0.0;
   const PersonEvalResult fixed = RunPersonSimEval(o, dir_ / "fixed");
@@ -172,8 +176,11 @@ TEST_F(PersonEvalTest, AWalkerWhoOccludesThePersonIsNotReacquiredInstead) {
   o.trials = 1;
   o.duration_s = 170.0;
   // The walkers of this trial pass as scripted (through the robot if it is in the way):
-  // where they step round it, the crossing comes otherwise.
+  // where they step round it, the crossing comes otherwise. And without the rig's
+  // disparity offset (since 2026-12-24), with which the robot is elsewhere when the walker
+  // crosses and the open gate keeps the person too.
   o.walkers_yield = false;
+  o.bsfs.estimate_disparity_offset = false;
   const PersonEvalResult opening = RunPersonSimEval(o, dir_ / "opening");
   o.bsfs.reacquire_gate_start_fraction = o.bsfs.reacquire_gate_fraction;
   const PersonEvalResult open = RunPersonSimEval(o, dir_ / "open");

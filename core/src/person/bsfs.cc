@@ -56,6 +56,11 @@ bool BsfsOptions::Check(std::string* error) const {
       !(colour_min_contrast >= 0)) {
     return fail("colour_adapt_rate must be in [0, 1], colour_adapt_max_distance and colour_min_contrast >= 0");
   }
+  if (estimate_disparity_offset &&
+      (offset_interval < 1 || offset_samples < 1 || !(offset_quantile >= 0 && offset_quantile <= 1) ||
+       !(offset_samples_quantile >= 0 && offset_samples_quantile <= 1))) {
+    return fail("offset_interval and offset_samples must be >= 1, the offset quantiles in [0, 1]");
+  }
   if (use_face && !face.Check(error)) return false;
   return true;
 }
@@ -518,13 +523,36 @@ BsfsFrame BsfsTracker::Output() {
     t.features_kept = static_cast<int>(person_.size());
     for (const Feature& f : person_) t.features.push_back(f.pt);
   }
+  t.disparity_offset_px = disparity_offset_;
   const double p = t.box.x + 0.5 * t.box.width - 0.5 * gray_left_.cols;
-  out.command = PersonCommand(p, t.disparity_px, !t.found, options_.control);
+  // Less the rig's offset, at least 1 px: a person found is in front (an estimate above
+  // the person's disparity, far away, drives at full speed rather than stopping).
+  const double d = t.found ? std::max(1.0, t.disparity_px - disparity_offset_) : 0.0;
+  out.command = PersonCommand(p, d, !t.found, options_.control);
   return out;
+}
+
+void BsfsTracker::SampleDisparityOffset() {
+  if (!options_.estimate_disparity_offset || !stereo_input_ || frame_ % options_.offset_interval != 0) return;
+  const std::vector<Feature> all =
+      SelectAndMatch(options_.detection_selector, cv::Rect(0, 0, gray_left_.cols, gray_left_.rows), {});
+  if (all.empty()) return;
+  std::vector<double> d;
+  for (const Feature& f : all) d.push_back(f.d);
+  const double sample = Quantile(std::move(d), options_.offset_quantile);
+  const std::size_t n = static_cast<std::size_t>(options_.offset_samples);
+  if (offset_samples_.size() < n) {
+    offset_samples_.push_back(sample);
+  } else {
+    offset_samples_[offset_next_] = sample;
+    offset_next_ = (offset_next_ + 1) % n;
+  }
+  disparity_offset_ = Quantile(offset_samples_, options_.offset_samples_quantile);
 }
 
 BsfsFrame BsfsTracker::Process(const cv::Mat& left, const cv::Mat& right) {
   Prepare(left, &right);
+  SampleDisparityOffset();
   face_started_ = false;
   if (options_.use_face && frame_ % options_.face_interval == 0) ApplyFace();
   if (face_started_) {
@@ -551,6 +579,7 @@ BsfsFrame BsfsTracker::ProcessMono(const cv::Mat& gray) {
 
 BsfsFrame BsfsTracker::Initialize(const cv::Mat& left, const cv::Mat& right, const cv::Rect2d& box) {
   Prepare(left, &right);
+  SampleDisparityOffset();
   InitializeFrom(box);
   have_prev_ = true;
   return Output();

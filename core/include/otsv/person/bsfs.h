@@ -22,7 +22,8 @@
 // the person's box and kept when their disparity is the person's (top_up), so that the
 // feature set is renewed as the person turns; and Initialize(box) starts tracking from a
 // given box (the OTB protocol used by the open-loop eval, which initialises every tracker
-// from the first ground-truth box).
+// from the first ground-truth box). The command of Eq. (4.5) takes the person's disparity
+// less the rig's estimated disparity offset (estimate_disparity_offset).
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
@@ -190,6 +191,26 @@ struct BsfsOptions {
   // learnt: 0.57 on the background-coloured shirt's sequence, 0.66 and 0.89 on the white
   // one's; 0.52-0.99 in the closed-loop trials. The threshold lies between close values.
   double colour_min_contrast = 0.6;
+  // Ours: the rig's disparity offset. A small yaw between the two uncalibrated cameras adds
+  // about the same number of pixels to every disparity (f times the yaw: 0.4 degrees is
+  // 2.7 px on person_follow's rig), and Eq. (4.5) then holds the person nearer or farther
+  // than it would on an aligned rig: in the closed loop (seed 1) the speed saturated with
+  // the person at 1.9 m on one rig and at 3.0 m on another, where a 0.8 m/s walker got
+  // away from the 0.75 m/s robot. Two cameras see the far background at about the same
+  // place, so its disparity is the offset: every offset_interval frames features are
+  // selected over the whole left image and matched (Sec. 4.2), and their offset_quantile is
+  // one sample; the estimate is the offset_samples_quantile of the last offset_samples
+  // samples (a near wall filling the view for a while does not move it). It is subtracted
+  // from the person's disparity for Eq. (4.5) only (PersonTrack::disparity_px stays as
+  // measured). Off, or before the first sample, or with one camera: no offset. In the
+  // closed-loop trials (seeds 1 and 11, rigs' offsets -2.7 to +2.8 px) the estimate lay a
+  // median 0.1-1.6 px above the offset (the background's own disparity: the hall's far
+  // walls are plain, so the lowest disparities often come from nearer things).
+  bool estimate_disparity_offset = true;
+  int offset_interval = 30;
+  double offset_quantile = 0.05;
+  int offset_samples = 60;
+  double offset_samples_quantile = 0.2;
 
   bool Check(std::string* error) const;
 };
@@ -212,6 +233,7 @@ struct PersonTrack {
   bool found = false;           // tracking: a person box and disparity
   cv::Rect2d box;               // left image, pixels; empty when not found
   double disparity_px = 0.0;    // d~
+  double disparity_offset_px = 0.0;  // the rig's estimated offset, subtracted for Eq. (4.5)
   int features_kept = 0;        // person features after this frame
   bool face_seen = false;       // the face detector ran and found a face this frame
   std::vector<cv::Point2f> features;  // the person's features (left image)
@@ -321,6 +343,11 @@ class BsfsTracker {
   // Re-acquisition: moves the person's box across `person`'s extent to the place whose
   // colour agrees best, keeping the features inside; false when no place agrees.
   bool PlaceByColour(std::vector<Feature>* person, cv::Rect2d* box) const;
+  // estimate_disparity_offset: the samples (a ring of offset_samples) and the estimate.
+  std::vector<double> offset_samples_;
+  std::size_t offset_next_ = 0;
+  double disparity_offset_ = 0.0;
+  void SampleDisparityOffset();
   // Scratch.
   std::vector<StereoMatch> matches_;
   std::vector<klt::TrackResult> track_results_;

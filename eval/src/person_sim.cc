@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "otsv/base/error.h"
 #include "otsv/base/progress.h"
@@ -94,10 +95,11 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
   so.height_px = o.height_px;  // so.robot: the P3-AT's limits (0.75 m/s, 30 deg/s)
   const std::shared_ptr<const sim::Person> person = scene.person;
   sim::SimSession session(std::move(scene.scenario), so);
-  person::BsfsTracker bsfs(person::WithCameraHorizon(o.bsfs, session.cameras()[0]));
+  const bool perfect = o.follower == PersonSimOptions::Follower::kPerfect;
+  std::optional<person::BsfsTracker> bsfs;  // not built (nor its face cascade loaded) for the perfect follower
+  if (!perfect) bsfs.emplace(person::WithCameraHorizon(o.bsfs, session.cameras()[0]));
   CsvTable log({"t_s", "mode", "features", "disparity_px", "true_disparity_px", "centre_error_px", "v_mps",
                 "omega_radps", "distance_m", "in_view", "disparity_offset_px", "true_disparity_offset_px"});
-  const bool perfect = o.follower == PersonSimOptions::Follower::kPerfect;
   TrialOutcome out;
   const int frames = static_cast<int>(std::lround(o.duration_s / session.dt_s()));
   sim::FollowJudge judge(o.criterion);
@@ -114,8 +116,8 @@ TrialOutcome RunTrial(const PersonSimOptions& o, int t, const fs::path& csv_path
       r.command = {c.x(), c.y()};
     } else {
       const auto t0 = Clock::now();
-      r = k == 0 && o.init_from_truth ? bsfs.Initialize(frame.images[0], frame.images[1], truth.left.box)
-                                      : bsfs.Process(frame.images[0], frame.images[1]);
+      r = k == 0 && o.init_from_truth ? bsfs->Initialize(frame.images[0], frame.images[1], truth.left.box)
+                                      : bsfs->Process(frame.images[0], frame.images[1]);
       out.bsfs_s += std::chrono::duration<double>(Clock::now() - t0).count();
     }
     ++out.frames;

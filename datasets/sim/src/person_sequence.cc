@@ -205,7 +205,8 @@ PersonSequenceResult WritePersonSequence(const PersonSequenceOptions& o, const f
     result.max_distance_m = std::max(result.max_distance_m, truth.left.distance_m);
     progress.Tick();
     if (k + 1 < o.frames) {
-      const Eigen::Vector2d cmd = PerfectFollowCommand(*person, frame.t_s, dt, frame.truth, o.follow_distance_m, o.robot);
+      const Eigen::Vector2d cmd =
+          PerfectFollowCommand(*person, frame.t_s, dt, frame.truth, o.follow_distance_m, o.robot);
       previous_body = frame.body;
       session.Step(cmd.x(), cmd.y());
     }

@@ -11,4 +11,4 @@ otsv_add_library(doors
           floor_calibration.cc
           "${CMAKE_CURRENT_BINARY_DIR}/default_weights.cc"
   DEPS otsv::base otsv::geometry otsv::image otsv::klt opencv_core Eigen3::Eigen
-  PRIVATE_DEPS opencv_imgproc opencv_ximgproc nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE_DEPS opencv_imgproc nlohmann_json::nlohmann_json fmt::fmt)

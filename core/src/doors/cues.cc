@@ -1,7 +1,6 @@
 #include "otsv/doors/cues.h"
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/ximgproc/segmentation.hpp>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -11,6 +10,7 @@
 #include <limits>
 
 #include "otsv/base/error.h"
+#include "otsv/image/graph_segmentation.h"
 
 namespace otsv::doors {
 namespace {
@@ -498,12 +498,11 @@ DoorScene BuildDoorScene(const cv::Mat& image, const std::optional<FloorCalibrat
     }
   }
 
-  auto seg = cv::ximgproc::segmentation::createGraphSegmentation(options.felzenszwalb_sigma, options.felzenszwalb_k,
-                                                                  options.felzenszwalb_min_size);
-  seg->processImage(bgr, s.region_label);
-  double max_label = 0;
-  cv::minMaxLoc(s.region_label, nullptr, &max_label);
-  s.regions.assign(static_cast<std::size_t>(max_label) + 1, Region{s.width, s.height, -1, -1, 0, 0, 0});
+  // OpenCV ximgproc's Felzenszwalb segmentation, in linear time (image/graph_segmentation.h).
+  int region_count = 0;
+  s.region_label = image::SegmentGraph(
+      bgr, {options.felzenszwalb_sigma, options.felzenszwalb_k, options.felzenszwalb_min_size}, &region_count);
+  s.regions.assign(static_cast<std::size_t>(region_count), Region{s.width, s.height, -1, -1, 0, 0, 0});
   for (int y = 0; y < s.height; ++y) {
     const auto* l = s.region_label.ptr<int>(y);
     for (int x = 0; x < s.width; ++x) {

@@ -48,7 +48,8 @@ struct CueOptions {
   double sigma_b_px = 5.0;
   // g5, Eq. (5.13): N_tex x M_tex = 16 x 8 bins, magnitudes up to texture_max_gradient.
   double texture_max_gradient = 48.0;
-  // g6: Felzenszwalb segmentation [31] (OpenCV ximgproc) parameters.
+  // g6: Felzenszwalb segmentation [31] parameters (image/graph_segmentation.h: the
+  // algorithm of OpenCV ximgproc, in linear time).
   double felzenszwalb_sigma = 0.5;
   float felzenszwalb_k = 200.0f;
   int felzenszwalb_min_size = 20;

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "otsv/base/error.h"
+#include "otsv/base/memory.h"
 #include "otsv/eval/output.h"
 
 namespace otsv::cli {
@@ -130,4 +131,7 @@ const std::function<int()>* CommandTable::Find(const CLI::App* command) const {
 
 }  // namespace otsv::cli
 
-int main(int argc, char** argv) { return otsv::cli::Main(argc, argv); }
+int main(int argc, char** argv) {
+  otsv::RetainFreedMemory();  // no page faults in the per-frame loops (otsv/base/memory.h)
+  return otsv::cli::Main(argc, argv);
+}

@@ -9,3 +9,6 @@ target_link_libraries(sim_benchmark PRIVATE otsv::sim benchmark::benchmark openc
 add_executable(person_benchmark person_benchmark.cc)
 target_link_libraries(person_benchmark PRIVATE otsv::person otsv::sim otsv::io otsv::image benchmark::benchmark
                       opencv_core)
+
+add_executable(doors_benchmark doors_benchmark.cc)
+target_link_libraries(doors_benchmark PRIVATE otsv::doors otsv::sim benchmark::benchmark opencv_core)

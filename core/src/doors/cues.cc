@@ -35,15 +35,15 @@ void GaussianDerivative(const cv::Mat& gray, cv::Mat* gx, cv::Mat* gy) {
   cv::sepFilter2D(f, *gy, CV_32F, smooth, deriv.t(), cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
 }
 
-// The mean of the cross products of pairs of lines (Eq. 5.15), each product scaled to
-// unit length with w >= 0 so that products of the same point do not cancel.
-std::optional<Eigen::Vector2d> MeanIntersection(const std::vector<const LineSegment*>& lines) {
+// The mean of the cross products of pairs of lines (Eq. 5.15; homogeneous, as
+// LineSegment::Homogeneous gives them), each product scaled to unit length with w >= 0 so
+// that products of the same point do not cancel.
+std::optional<Eigen::Vector2d> MeanIntersection(const std::vector<Eigen::Vector3d>& lines) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int pairs = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
-    const Eigen::Vector3d li = lines[i]->Homogeneous();
     for (std::size_t j = i + 1; j < lines.size(); ++j) {
-      Eigen::Vector3d p = li.cross(lines[j]->Homogeneous());
+      Eigen::Vector3d p = lines[i].cross(lines[j]);
       const double n = p.norm();
       if (n < 1e-12) continue;
       p /= n;
@@ -142,13 +142,14 @@ double BottomAt(const Clamped& c, double x) {
   return c.y_lb + t * (c.y_rb - c.y_lb);
 }
 
-float GradAlong(const DoorScene& s, int x, int y, double nx, double ny) {
-  // |grad I . n|, the largest within one pixel across the edge (labels and edges differ by
-  // up to a pixel: the rendered edge against the labelled wall-plane edge).
+// |grad I . n| at (x, y), the largest within one pixel across the edge (labels and edges
+// differ by up to a pixel: the rendered edge against the labelled wall-plane edge); (dx, dy)
+// is n rounded to a pixel step.
+float GradAlong(const DoorScene& s, int x, int y, double nx, double ny, int dx, int dy) {
   float best = 0;
   for (int k = -1; k <= 1; ++k) {
-    const int xx = std::clamp(x + static_cast<int>(std::lround(k * nx)), 0, s.width - 1);
-    const int yy = std::clamp(y + static_cast<int>(std::lround(k * ny)), 0, s.height - 1);
+    const int xx = std::clamp(x + k * dx, 0, s.width - 1);
+    const int yy = std::clamp(y + k * dy, 0, s.height - 1);
     best = std::max(best, std::abs(static_cast<float>(s.gx.at<float>(yy, xx) * nx + s.gy.at<float>(yy, xx) * ny)));
   }
   return best;
@@ -174,11 +175,12 @@ double EdgeGradientCue(const DoorScene& s, const Clamped& c, bool lintel) {
   auto horizontal_edge = [&](double ya, double yb) {
     const double len = std::hypot(c.x_r - c.x_l, yb - ya);
     const double nx = -(yb - ya) / len, ny = (c.x_r - c.x_l) / len;
+    const int dx = static_cast<int>(std::lround(nx)), dy = static_cast<int>(std::lround(ny));
     for (int x = static_cast<int>(std::ceil(c.x_l)); x <= static_cast<int>(std::floor(c.x_r)); ++x) {
       const double t = (x - c.x_l) / std::max(1e-9, c.x_r - c.x_l);
       const int y = static_cast<int>(std::lround(ya + t * (yb - ya)));
       if (y < 0 || y >= s.height) continue;
-      sum += GradAlong(s, x, y, nx, ny);
+      sum += GradAlong(s, x, y, nx, ny, dx, dy);
       ++n;
     }
   };
@@ -193,10 +195,7 @@ double EdgeGradientCue(const DoorScene& s, const Clamped& c, bool lintel) {
 double TopEdgeCue(const DoorScene& s, const Clamped& c) {
   const double width = c.x_r - c.x_l;
   const LineSegment* top = nullptr;
-  for (const auto& l : s.horizontals) {
-    if (l.DegreesFromVertical() < 70) continue;
-    const double ymax = std::max(l.p0.y(), l.p1.y());
-    if (ymax >= s.horizon_row) continue;
+  for (const auto& l : s.lintel_lines) {
     const double lx0 = std::min(l.p0.x(), l.p1.x()), lx1 = std::max(l.p0.x(), l.p1.x());
     const double overlap = std::min(lx1, c.x_r) - std::max(lx0, c.x_l);
     if (overlap < 0.5 * width) continue;
@@ -224,75 +223,103 @@ double BottomEdgeCue(const DoorScene& s, const Clamped& c) {
                   (c.y_rb - yr_hat) * (c.y_rb - yr_hat) / (2 * sb * sb));
 }
 
-// Adds the colour bins of columns [xa, xb] between the door's top and bottom rows.
-void AddColumns(const DoorScene& s, const Clamped& c, double xa, double xb, ColorHistogram* h, double* n) {
+// Calls add(bin) for the colour bin of every third pixel, in both directions, of columns
+// [xa, xb] between the door's top and bottom rows.
+template <typename Add>
+void ForColumnBins(const DoorScene& s, const Clamped& c, double xa, double xb, Add&& add) {
   const int x0 = std::max(0, static_cast<int>(std::ceil(xa)));
   const int x1 = std::min(s.width - 1, static_cast<int>(std::floor(xb)));
-  // Every third pixel in both directions.
   for (int x = x0; x <= x1; x += 3) {
     const double xc = std::clamp(static_cast<double>(x), c.x_l, c.x_r);
     const int y0 = std::max(0, static_cast<int>(std::ceil(TopAt(c, xc))));
     const int y1 = std::min(s.height - 1, static_cast<int>(std::floor(BottomAt(c, xc))));
-    for (int y = y0; y <= y1; y += 3) {
-      (*h)[s.color_bin.at<std::uint16_t>(y, x)] += 1.0f;
-      *n += 1;
-    }
+    const std::uint16_t* bins = s.color_bin.ptr<std::uint16_t>() + x;
+    const std::size_t step = s.color_bin.step1();
+    for (int y = y0; y <= y1; y += 3) add(bins[static_cast<std::size_t>(y) * step]);
   }
 }
 
-void Normalise(ColorHistogram* h, double n) {
-  if (n <= 0) return;
-  for (float& v : *h) v = static_cast<float>(v / n);
-}
+// Bin counts and the bins that are not empty (a door's few hundred samples fill few of the
+// 512 bins, so the Bhattacharyya sum runs over those only).
+struct BinCounts {
+  std::array<int, kColorBins> count{};
+  std::array<std::uint16_t, kColorBins> filled;
+  int n_filled = 0;
+  int total = 0;
+  void Add(std::uint16_t bin) {
+    if (count[bin]++ == 0) filled[static_cast<std::size_t>(n_filled++)] = bin;
+    ++total;
+  }
+};
 
 // g4, Eq. (5.12): 1 - Bhattacharyya coefficient between the door's histogram and the wall
 // model. Without a wall model (Sec. 5.6 builds one from a sequence) the wall is the door's
 // flanks: strips half the door's width on either side, over the same rows.
 double ColorCue(const DoorScene& s, const Clamped& c) {
-  ColorHistogram door{};
-  double n_door = 0;
-  AddColumns(s, c, c.x_l + 2, c.x_r - 2, &door, &n_door);
-  if (n_door < 4) return 0;
-  Normalise(&door, n_door);
-  ColorHistogram wall{};
-  if (s.wall_model) {
-    wall = *s.wall_model;
-  } else {
-    double n_wall = 0;
-    const double half = 0.5 * (c.x_r - c.x_l);
-    AddColumns(s, c, c.x_l - half, c.x_l - 3, &wall, &n_wall);
-    AddColumns(s, c, c.x_r + 3, c.x_r + half, &wall, &n_wall);
-    if (n_wall < 4) return 0;
-    Normalise(&wall, n_wall);
-  }
+  BinCounts door;
+  ForColumnBins(s, c, c.x_l + 2, c.x_r - 2, [&](std::uint16_t b) { door.Add(b); });
+  if (door.total < 4) return 0;
   double bc = 0;
-  for (int i = 0; i < kColorBins; ++i) bc += std::sqrt(static_cast<double>(door[i]) * wall[i]);
+  if (s.wall_model) {
+    const ColorHistogram& wall = *s.wall_model;
+    for (int k = 0; k < door.n_filled; ++k) {
+      const std::uint16_t b = door.filled[static_cast<std::size_t>(k)];
+      bc += std::sqrt(static_cast<double>(door.count[b]) * wall[b]);
+    }
+    bc /= std::sqrt(static_cast<double>(door.total));
+  } else {
+    std::array<int, kColorBins> wall{};
+    int n_wall = 0;
+    auto add = [&](std::uint16_t b) {
+      ++wall[b];
+      ++n_wall;
+    };
+    const double half = 0.5 * (c.x_r - c.x_l);
+    ForColumnBins(s, c, c.x_l - half, c.x_l - 3, add);
+    ForColumnBins(s, c, c.x_r + 3, c.x_r + half, add);
+    if (n_wall < 4) return 0;
+    for (int k = 0; k < door.n_filled; ++k) {
+      const std::uint16_t b = door.filled[static_cast<std::size_t>(k)];
+      bc += std::sqrt(static_cast<double>(door.count[b]) * wall[b]);
+    }
+    bc /= std::sqrt(static_cast<double>(door.total) * n_wall);
+  }
   return std::clamp(1.0 - bc, 0.0, 1.0);
+}
+
+// v log v for the counts of the texture histogram, tabulated.
+double CountLogCount(int v) {
+  static const std::array<double, 4096> table = [] {
+    std::array<double, 4096> t{};
+    for (std::size_t i = 1; i < t.size(); ++i) t[i] = static_cast<double>(i) * std::log(static_cast<double>(i));
+    return t;
+  }();
+  return v < static_cast<int>(table.size()) ? table[static_cast<std::size_t>(v)] : v * std::log(static_cast<double>(v));
 }
 
 // g5, Eq. (5.13): 1 - normalised entropy of the gradient magnitude x phase histogram of
 // the door's bottom half (16 x 8 bins). (The text's eta = log(N M)^-1 with the sum's sign
 // as written would not stay in [0, 1]; we divide the entropy by log(N M).)
 double TextureCue(const DoorScene& s, const Clamped& c) {
-  std::array<double, kTextureMagBins * kTexturePhaseBins> h{};
-  double n = 0;
+  std::array<int, kTextureMagBins * kTexturePhaseBins> h{};
+  int n = 0;
   const int x0 = std::max(0, static_cast<int>(std::ceil(c.x_l + 2)));
   const int x1 = std::min(s.width - 1, static_cast<int>(std::floor(c.x_r - 2)));
+  const std::size_t step = s.texture_bin.step1();
   // Every other pixel in both directions: the histogram, not the pixel set, matters.
   for (int x = x0; x <= x1; x += 2) {
     const double top = TopAt(c, x), bottom = BottomAt(c, x);
     const int y0 = std::max(0, static_cast<int>(std::ceil(0.5 * (top + bottom))));
     const int y1 = std::min(s.height - 1, static_cast<int>(std::floor(bottom - 2)));
-    for (int y = y0; y <= y1; y += 2) {
-      h[s.texture_bin.at<std::uint8_t>(y, x)] += 1;
-      n += 1;
-    }
+    const std::uint8_t* bins = s.texture_bin.ptr<std::uint8_t>() + x;
+    for (int y = y0; y <= y1; y += 2) ++h[bins[static_cast<std::size_t>(y) * step]];
+    n += y1 >= y0 ? (y1 - y0) / 2 + 1 : 0;
   }
   if (n < 8) return 0;
-  double entropy = 0;
-  for (double v : h) {
-    if (v > 0) entropy -= (v / n) * std::log(v / n);
-  }
+  // -sum (v / n) log(v / n) = log n - sum v log v / n.
+  double sum = 0;
+  for (int v : h) sum += CountLogCount(v);
+  const double entropy = std::log(static_cast<double>(n)) - sum / n;
   return std::clamp(1.0 - entropy / std::log(static_cast<double>(kTextureMagBins * kTexturePhaseBins)), 0.0, 1.0);
 }
 
@@ -323,12 +350,13 @@ double KickPlateCue(const DoorScene& s, const Clamped& c) {
 double VanishingPointCue(const DoorScene& s, const Clamped& c) {
   if (!s.vanishing_point) return 0;
   const double top = std::min(c.y_lt, c.y_rt) - 3, bottom = std::max(c.y_lb, c.y_rb) + 3;
-  std::vector<const LineSegment*> inside;
-  for (const auto& l : s.horizontals) {
+  std::vector<Eigen::Vector3d> inside;
+  for (std::size_t i = 0; i < s.horizontals.size(); ++i) {
+    const LineSegment& l = s.horizontals[i];
     auto in = [&](const Eigen::Vector2d& p) {
       return p.x() >= c.x_l - 3 && p.x() <= c.x_r + 3 && p.y() >= top && p.y() <= bottom;
     };
-    if (in(l.p0) && in(l.p1)) inside.push_back(&l);
+    if (in(l.p0) && in(l.p1)) inside.push_back(s.horizontals_homogeneous[i]);
   }
   const auto v = MeanIntersection(inside);
   if (!v) return 0;
@@ -528,9 +556,10 @@ DoorScene BuildDoorScene(const cv::Mat& image, const std::optional<FloorCalibrat
     if (deg <= options.door_lines.max_degrees_from_vertical) s.verticals.push_back(l);
     if (deg >= 60) s.horizontals.push_back(l);
   }
-  std::vector<const LineSegment*> non_vertical;
+  for (const auto& l : s.horizontals) s.horizontals_homogeneous.push_back(l.Homogeneous());
+  std::vector<Eigen::Vector3d> non_vertical;
   for (const auto& l : s.lines) {
-    if (l.DegreesFromVertical() > 20 && l.Length() >= 10) non_vertical.push_back(&l);
+    if (l.DegreesFromVertical() > 20 && l.Length() >= 10) non_vertical.push_back(l.Homogeneous());
   }
   s.vanishing_point = MeanIntersection(non_vertical);
   if (calibration) {
@@ -545,6 +574,9 @@ DoorScene BuildDoorScene(const cv::Mat& image, const std::optional<FloorCalibrat
     s.horizon_row = s.vanishing_point->y();
   } else {
     s.horizon_row = 0.5 * (s.height - 1);
+  }
+  for (const auto& l : s.horizontals) {
+    if (l.DegreesFromVertical() >= 70 && l.BottomY() < s.horizon_row) s.lintel_lines.push_back(l);
   }
   s.candidates = DoorCandidateLines(s.lines, s.horizon_row, s.height, options.door_lines);
   FindFloorLines(&s);
@@ -577,8 +609,13 @@ ColorHistogram DoorColorHistogram(const DoorScene& s, const DoorHypothesis& d) {
   double n = 0;
   Clamped c{d.x_l, d.x_r, std::max(0.0, d.y_lt), std::min(s.height - 1.0, d.y_lb),
             std::max(0.0, d.y_rt), std::min(s.height - 1.0, d.y_rb)};
-  AddColumns(s, c, c.x_l + 2, c.x_r - 2, &h, &n);
-  Normalise(&h, n);
+  ForColumnBins(s, c, c.x_l + 2, c.x_r - 2, [&](std::uint16_t b) {
+    h[b] += 1.0f;
+    n += 1;
+  });
+  if (n > 0) {
+    for (float& v : h) v = static_cast<float>(v / n);
+  }
   return h;
 }
 

@@ -88,6 +88,8 @@ struct DoorScene {
   std::vector<LineSegment> candidates;  // door-candidate vertical lines (App. B filter)
   std::vector<LineSegment> verticals;   // all near-vertical lines (concavity)
   std::vector<LineSegment> horizontals; // within 30 degrees of horizontal
+  std::vector<LineSegment> lintel_lines; // within 20 degrees of horizontal, above the horizon (g2)
+  std::vector<Eigen::Vector3d> horizontals_homogeneous;  // LineSegment::Homogeneous of each
   std::vector<LineSegment> floor_lines; // the wall-floor boundary L_f (one or two pieces)
   // Per column: y of L_f (NaN where unknown) and of the topmost horizontal line L_t above
   // the horizon (0 where there is none: the lintel is occluded, Eq. 5.28).

@@ -1,0 +1,78 @@
+// Google Benchmark of door detection (Ch. 5) per image at 320x240 on one thread, on the
+// first 20 images of the simulator's door database (`otsv sim doors-db --seed 1`), rendered
+// once in memory, with the floor calibration the database records and the shipped
+// calibrated weights. Each iteration is one image: its scene (lines, gradients, bins,
+// Felzenszwalb regions; BM_DoorScene alone) and the detector, as `otsv eval doors` times
+// them (fps_<method>_320x240) without the image's decoding:
+//   taskset -c 0 build/benchmarks/doors_benchmark --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "otsv/doors/cues.h"
+#include "otsv/doors/default_weights.h"
+#include "otsv/doors/detector.h"
+#include "otsv/sim/door_db.h"
+
+namespace {
+
+struct Images {
+  std::vector<cv::Mat> images;
+  std::vector<otsv::doors::FloorCalibration> calibrations;
+  Images() {
+    cv::setNumThreads(1);
+    otsv::sim::DoorDbOptions o;
+    o.n = 20;
+    o.seed = 1;
+    otsv::sim::DoorDbGenerator generator(o);
+    for (int i = 0; i < o.n; ++i) {
+      otsv::sim::DoorDbSample s = generator.Generate(i);
+      images.push_back(s.image);
+      calibrations.push_back({s.image_from_floor, o.camera_height_m});
+    }
+  }
+};
+
+const Images& GetImages() {
+  static const Images images;
+  return images;
+}
+
+void BM_DoorScene(benchmark::State& state) {
+  const Images& im = GetImages();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
+    benchmark::DoNotOptimize(scene.regions.data());
+    i = (i + 1) % im.images.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DoorScene)->Unit(benchmark::kMillisecond);
+
+// The method by its index in kMethods.
+const char* const kMethods[] = {"adaboost", "ddmcmc_90", "ddmcmc"};
+
+void BM_DetectDoors(benchmark::State& state) {
+  const Images& im = GetImages();
+  const std::string method = kMethods[state.range(0)];
+  state.SetLabel(method);
+  const otsv::doors::DoorWeights weights = otsv::doors::DefaultDoorWeights(true);
+  const otsv::doors::DetectorOptions base = otsv::doors::DetectorOptionsFor(method, {});
+  std::size_t i = 0;
+  for (auto _ : state) {
+    otsv::doors::DetectorOptions options = base;
+    options.seed = base.seed * 1000003u + static_cast<std::uint32_t>(i);  // as the eval seeds each image
+    const otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
+    benchmark::DoNotOptimize(otsv::doors::DetectDoors(scene, weights, options));
+    i = (i + 1) % im.images.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DetectDoors)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -47,7 +47,7 @@ std::vector<int> ParseClasses(const std::string& text) {
 struct EvalDoorsArgs {
   eval::DoorEvalOptions options;
   eval::DoorCorridorOptions corridor;
-  std::string db, weights, out_dir, methods = "all", classes = "0", sim, shard;
+  std::string db, weights, out_dir, methods = "all", classes = "0", sim, shard, confidence = "score";
   int jobs = 1;
   bool open = false;
   std::string open_post_lines = "few";
@@ -89,6 +89,20 @@ int RunEvalOpenDoors(const EvalDoorsArgs& a) {
 }
 
 // --sim corridor_doors: the corridor drive (Fig. 5.25).
+// The detector options of both evals, with --confidence and --min-vote checked.
+doors::DetectorOptions DetectorOptionsOf(const EvalDoorsArgs& a) {
+  doors::DetectorOptions d = a.options.detector;
+  if (a.confidence != "score" && a.confidence != "vote") {
+    throw UsageError("--confidence: '" + a.confidence + "' unknown (score or vote)");
+  }
+  d.confidence = doors::ParseDoorConfidence(a.confidence);
+  if (!(d.min_vote >= 0 && d.min_vote <= 1)) throw UsageError("--min-vote: must be in [0, 1]");
+  if (d.min_vote > 0 && d.confidence != doors::DoorConfidence::kVote) {
+    throw UsageError("--min-vote: needs --confidence vote");
+  }
+  return d;
+}
+
 int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
   if (!a.db.empty()) throw UsageError("eval doors: give --db or --sim, not both");
   eval::DoorCorridorOptions o = a.corridor;
@@ -97,7 +111,7 @@ int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
   o.scenario = a.sim;
   o.weights = a.weights;
   o.method = a.methods == "all" ? "ddmcmc_90" : a.methods;
-  o.detector = a.options.detector;
+  o.detector = DetectorOptionsOf(a);
   o.progress = a.quiet ? nullptr : &std::cerr;
   std::string error;
   if (!o.Check(&error)) throw UsageError(error);
@@ -110,6 +124,7 @@ int RunEvalDoors(const EvalDoorsArgs& a) {
   if (a.open) return RunEvalOpenDoors(a);
   if (!a.sim.empty()) return RunEvalDoorsCorridor(a);
   eval::DoorEvalOptions o = a.options;
+  o.detector = DetectorOptionsOf(a);
   o.db = a.db;
   o.weights = a.weights;
   o.methods = a.methods == "all" ? std::vector<std::string>{"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}
@@ -185,6 +200,12 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   ed->add_option("--sim-seed", eo.sim_seed, "Seed of the generated database")->capture_default_str();
   ed->add_option("--seed", eo.detector.seed, "Seed of the chains")->capture_default_str();
   ed->add_option("--max-doors", eo.detector.max_doors, "Doors searched per image")->capture_default_str();
+  ed->add_option("--confidence", ea->confidence,
+                 "What MCMC and DDMCMC detections score: score (E, Eq. 5.8, which the chain maximises) or vote "
+                 "(the trained stumps' Eq. 5.21 on the found door's cues)")
+      ->capture_default_str();
+  ed->add_option("--min-vote", eo.detector.min_vote, "With --confidence vote: drop detections voting below this")
+      ->capture_default_str();
   ed->add_option("--max-iterations", eo.detector.mcmc.max_iterations, "Iterations per chain")->capture_default_str();
   ed->add_option("--rejections", eo.detector.mcmc.max_consecutive_rejections,
                  "Stop a chain after this many consecutive rejections")

@@ -296,8 +296,11 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     const bool uncal = method == "ddmcmc_uncalibrated";
     const doors::DoorWeights& w = uncal ? uncal_weights : weights;
     detector_options.push_back(doors::DetectorOptionsFor(uncal ? "ddmcmc" : method, o.detector));
-    setup.thresholds.push_back(
-        detector_options.back().method == doors::DetectorMethod::kAdaboost && !w.stumps.empty() ? 0.5 : w.threshold);
+    // The stumps' vote (the line-pair method's, or the chains' with --confidence vote) says
+    // door from 0.5 on; E from the weights' threshold.
+    const bool votes = detector_options.back().method == doors::DetectorMethod::kAdaboost ||
+                       detector_options.back().confidence == doors::DoorConfidence::kVote;
+    setup.thresholds.push_back(votes && !w.stumps.empty() ? 0.5 : w.threshold);
   }
   for (const char* m : {"ddmcmc_90", "ddmcmc", "mcmc", "adaboost"}) {
     if (std::find(setup.methods.begin(), setup.methods.end(), m) != setup.methods.end()) {
@@ -458,6 +461,8 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                   {"max_iterations", o.detector.mcmc.max_iterations},
                   {"max_consecutive_rejections", o.detector.mcmc.max_consecutive_rejections},
                   {"temperature", o.detector.mcmc.temperature},
+                  {"confidence", doors::ToString(o.detector.confidence)},
+                  {"min_vote", o.detector.min_vote},
                   {"seed", o.detector.seed},
                   {"max_width_px", o.max_width_px},
                   {"max_images", o.max_images},

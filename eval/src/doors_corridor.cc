@@ -247,6 +247,8 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
               {"start_along_m", o.start_along_m},
               {"max_distance_m", o.max_distance_m},
               {"method", o.method},
+              {"confidence", doors::ToString(o.detector.confidence)},
+              {"min_vote", o.detector.min_vote},
               {"weights", o.weights.empty() ? "shipped (calibrated)" : o.weights.string()},
               {"confirm_frames", o.tracker.confirm_frames},
               {"max_missed_frames", o.tracker.max_missed_frames},

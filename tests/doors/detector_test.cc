@@ -66,6 +66,52 @@ TEST(DetectDoors, SequentialSearchExcludesTheFoundZone) {
   }
 }
 
+// The vote confidence: the same doors as the score finds, each scored by the strong
+// classifier of Eq. (5.21) on its cues; min_vote drops those voting below it; weights
+// without stumps keep E.
+TEST(DetectDoors, TheVoteConfidenceScoresTheSameDoorsByTheStumps) {
+  const auto s = MakeSyntheticDoor();
+  const DoorScene scene = BuildDoorScene(s.image, Calibration());
+  const DoorWeights w = DefaultDoorWeights(true);
+  ASSERT_FALSE(w.stumps.empty());
+  DetectorOptions o;
+  o.max_doors = 3;
+  o.min_score = 0;
+  const auto scored = DetectDoors(scene, w, o);
+  o.confidence = DoorConfidence::kVote;
+  const auto voted = DetectDoors(scene, w, o);
+  ASSERT_GE(scored.size(), 2u);
+  ASSERT_EQ(voted.size(), scored.size());
+  int below = 0;
+  for (std::size_t i = 0; i < voted.size(); ++i) {
+    EXPECT_DOUBLE_EQ(voted[i].x_l, scored[i].x_l);
+    EXPECT_DOUBLE_EQ(voted[i].y_rb, scored[i].y_rb);
+    EXPECT_NEAR(scored[i].score, w.Score(scored[i].cues), 1e-12);
+    EXPECT_NEAR(voted[i].score, 0.5 * (1.0 + w.StumpMargin(voted[i].cues)), 1e-12);
+    EXPECT_GE(voted[i].score, 0.0);
+    EXPECT_LE(voted[i].score, 1.0);
+    below += voted[i].score < 0.5;
+  }
+  // The synthetic door is found first, and the stumps say door.
+  EXPECT_GT(HypothesisIou(voted[0], s.door, 320, 240), 0.7);
+  EXPECT_GE(voted[0].score, 0.5);
+  // The later finds beside it are not doors, and at least one of them votes so.
+  EXPECT_GE(below, 1);
+  o.min_vote = 0.5;
+  const auto kept = DetectDoors(scene, w, o);
+  EXPECT_EQ(kept.size(), voted.size() - static_cast<std::size_t>(below));
+  for (const auto& d : kept) EXPECT_GE(d.score, 0.5);
+  // Uniform weights have no stumps: the score stays E.
+  const DoorWeights uniform = DoorWeights::Uniform(true);
+  ASSERT_TRUE(uniform.stumps.empty());
+  o.min_vote = 0;
+  for (const auto& d : DetectDoors(scene, uniform, o)) EXPECT_NEAR(d.score, uniform.Score(d.cues), 1e-12);
+  EXPECT_EQ(ParseDoorConfidence("vote"), DoorConfidence::kVote);
+  EXPECT_EQ(ParseDoorConfidence("score"), DoorConfidence::kScore);
+  EXPECT_EQ(ToString(DoorConfidence::kVote), "vote");
+  EXPECT_THROW(ParseDoorConfidence("votes"), std::invalid_argument);
+}
+
 TEST(DetectDoors, FindsRenderedSimulatorDoorsNearTheirLabels) {
   sim::DoorDbOptions so;
   so.seed = 3;

@@ -59,6 +59,33 @@ TEST_F(EvalDoorsTest, RunsEndToEndOnATinyGeneratedDatabase) {
   EXPECT_EQ(header.rfind("image,x_l,x_r", 0), 0u);
 }
 
+// --confidence vote: the chains' detections scored by the stumps' vote, whose operating
+// threshold is 0.5; the same chains, so the same number of detections before thresholds.
+TEST_F(EvalDoorsTest, TheVoteConfidenceScoresTheSameDetectionsAtThreshold05) {
+  DoorEvalOptions o;
+  o.sim_n = 10;
+  o.split = "all";
+  o.methods = {"ddmcmc_90"};
+  o.detector.mcmc.max_iterations = 400;
+  const DoorEvalResult by_score = RunDoorEval(o, dir_ / "score");
+  o.db = dir_ / "score" / "db";
+  o.detector.confidence = doors::DoorConfidence::kVote;
+  const DoorEvalResult by_vote = RunDoorEval(o, dir_ / "vote");
+  const Summary s = ReadSummary(dir_ / "vote" / "summary.json");
+  EXPECT_EQ(s.config["confidence"], "vote");
+  EXPECT_DOUBLE_EQ(s.metrics["ddmcmc_90"]["operating_threshold"].get<double>(), 0.5);
+  EXPECT_EQ(ReadSummary(dir_ / "score" / "summary.json").config["confidence"], "score");
+  auto lines = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
+  EXPECT_EQ(lines(dir_ / "vote" / "detections_ddmcmc_90.csv"), lines(dir_ / "score" / "detections_ddmcmc_90.csv"));
+  EXPECT_GT(lines(dir_ / "vote" / "detections_ddmcmc_90.csv"), 1);
+  EXPECT_EQ(by_vote.methods[0].gt_doors, by_score.methods[0].gt_doors);
+}
+
 TEST_F(EvalDoorsTest, TrainsWeightsOnATinyDatabaseAndRefusesBadInput) {
   sim::DoorDbOptions so;
   so.n = 10;

@@ -130,6 +130,14 @@ DetectorMethod ParseDetectorMethod(const std::string& name) {
   throw std::invalid_argument("unknown door detector '" + name + "' (adaboost, mcmc, ddmcmc, ddmcmc_90)");
 }
 
+std::string ToString(DoorConfidence confidence) { return confidence == DoorConfidence::kVote ? "vote" : "score"; }
+
+DoorConfidence ParseDoorConfidence(const std::string& name) {
+  if (name == "score") return DoorConfidence::kScore;
+  if (name == "vote") return DoorConfidence::kVote;
+  throw std::invalid_argument("unknown door confidence '" + name + "' (score or vote)");
+}
+
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base) {
   const bool early = method == "ddmcmc_90";
   base.method = ParseDetectorMethod(early ? "ddmcmc" : method);
@@ -255,6 +263,14 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     // Score 0: the chain never left the excluded zones or invalid states.
     if (d.score <= 0 || d.score < min_score) break;
     found.push_back(d);
+  }
+  if (o.confidence == DoorConfidence::kVote && !weights.stumps.empty()) {
+    std::vector<DoorHypothesis> voted;
+    for (DoorHypothesis& d : found) {
+      d.score = 0.5 * (1.0 + weights.StumpMargin(d.cues));
+      if (d.score >= o.min_vote) voted.push_back(d);
+    }
+    return voted;
   }
   return found;
 }

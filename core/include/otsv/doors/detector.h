@@ -51,9 +51,27 @@ struct McmcOptions {
   double min_width_px = 8.0;
 };
 
+// What a chain's detections (kMcmc, kDdmcmc) report as their score:
+//   - kScore: E(d) of Eq. (5.8), which the chain maximises;
+//   - kVote (ours): the strong classifier of Eq. (5.21) on the detection's cues, as
+//     0.5 (1 + margin) in [0, 1] (>= 0.5: the classifier says door), the line-pair
+//     method's score. The chain still maximises E and the sequential search still stops
+//     on E; the vote only ranks what was found. It needs weights with stumps (else the
+//     score stays E). The line-pair vote does better than E at low false-positive rates
+//     (README, "Door detection"), and ranking the chains' detections by it does too.
+enum class DoorConfidence { kScore, kVote };
+// "score", "vote".
+std::string ToString(DoorConfidence confidence);
+// Throws std::invalid_argument for another name.
+DoorConfidence ParseDoorConfidence(const std::string& name);
+
 struct DetectorOptions {
   DetectorMethod method = DetectorMethod::kDdmcmc;
   McmcOptions mcmc;
+  DoorConfidence confidence = DoorConfidence::kScore;
+  // With kVote: detections whose vote is below this are dropped (after the search, so a
+  // dropped door's zone is still excluded from the next chain); 0 keeps all.
+  double min_vote = 0.0;
   int max_doors = 3;
   // The sequential search stops at a door scoring below this; < 0: the weights' threshold
   // less 0.1 (so that a ROC can sweep thresholds above it).

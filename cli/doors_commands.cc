@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "commands.h"
@@ -92,10 +93,11 @@ int RunEvalOpenDoors(const EvalDoorsArgs& a) {
 // The detector options of both evals, with --confidence and --min-vote checked.
 doors::DetectorOptions DetectorOptionsOf(const EvalDoorsArgs& a) {
   doors::DetectorOptions d = a.options.detector;
-  if (a.confidence != "score" && a.confidence != "vote") {
+  try {
+    d.confidence = doors::ParseDoorConfidence(a.confidence);
+  } catch (const std::invalid_argument&) {
     throw UsageError("--confidence: '" + a.confidence + "' unknown (score or vote)");
   }
-  d.confidence = doors::ParseDoorConfidence(a.confidence);
   if (!(d.min_vote >= 0 && d.min_vote <= 1)) throw UsageError("--min-vote: must be in [0, 1]");
   if (d.min_vote > 0 && d.confidence != doors::DoorConfidence::kVote) {
     throw UsageError("--min-vote: needs --confidence vote");

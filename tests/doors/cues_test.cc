@@ -67,6 +67,20 @@ TEST_F(CuesTest, EdgeGradientColorGapAndBottomFavourTheDoor) {
   EXPECT_GT(truth_[I(Cue::kTopEdge)], 0.9);
 }
 
+// g4 against a wall model (Sec. 5.6) instead of the door's flanks: a model learnt from the
+// wall keeps the door apart from it as the flanks do; the door's own histogram as the
+// model leaves nothing apart (Bhattacharyya coefficient 1).
+TEST_F(CuesTest, ColorAgainstAWallModel) {
+  DoorScene with_model = scene_;
+  with_model.wall_model = DoorColorHistogram(scene_, Wall());
+  const CueVector door = ComputeCues(with_model, door_.door);
+  EXPECT_GT(door[I(Cue::kColor)], 0.8);
+  EXPECT_NEAR(door[I(Cue::kColor)], truth_[I(Cue::kColor)], 0.1);
+  EXPECT_LT(ComputeCues(with_model, Wall())[I(Cue::kColor)], 0.05);
+  with_model.wall_model = DoorColorHistogram(scene_, door_.door);
+  EXPECT_NEAR(ComputeCues(with_model, door_.door)[I(Cue::kColor)], 0.0, 1e-6);
+}
+
 TEST_F(CuesTest, TextureIsLowOnAnUntexturedLeaf) {
   DoorHypothesis poster;
   poster.x_l = 258;

@@ -259,14 +259,18 @@ double ColorCue(const DoorScene& s, const Clamped& c) {
   BinCounts door;
   ForColumnBins(s, c, c.x_l + 2, c.x_r - 2, [&](std::uint16_t b) { door.Add(b); });
   if (door.total < 4) return 0;
-  double bc = 0;
-  if (s.wall_model) {
-    const ColorHistogram& wall = *s.wall_model;
+  // sum_b sqrt(door_b wall_b) over the door's filled bins, door_b as counts.
+  auto coefficient = [&](const auto& wall) {
+    double sum = 0;
     for (int k = 0; k < door.n_filled; ++k) {
       const std::uint16_t b = door.filled[static_cast<std::size_t>(k)];
-      bc += std::sqrt(static_cast<double>(door.count[b]) * wall[b]);
+      sum += std::sqrt(static_cast<double>(door.count[b]) * wall[b]);
     }
-    bc /= std::sqrt(static_cast<double>(door.total));
+    return sum;
+  };
+  double bc = 0;
+  if (s.wall_model) {
+    bc = coefficient(*s.wall_model) / std::sqrt(static_cast<double>(door.total));
   } else {
     std::array<int, kColorBins> wall{};
     int n_wall = 0;
@@ -278,11 +282,7 @@ double ColorCue(const DoorScene& s, const Clamped& c) {
     ForColumnBins(s, c, c.x_l - half, c.x_l - 3, add);
     ForColumnBins(s, c, c.x_r + 3, c.x_r + half, add);
     if (n_wall < 4) return 0;
-    for (int k = 0; k < door.n_filled; ++k) {
-      const std::uint16_t b = door.filled[static_cast<std::size_t>(k)];
-      bc += std::sqrt(static_cast<double>(door.count[b]) * wall[b]);
-    }
-    bc /= std::sqrt(static_cast<double>(door.total) * n_wall);
+    bc = coefficient(wall) / std::sqrt(static_cast<double>(door.total) * n_wall);
   }
   return std::clamp(1.0 - bc, 0.0, 1.0);
 }

@@ -1,13 +1,15 @@
 // Google Benchmark of door detection (Ch. 5) per image at 320x240 on one thread, on the
 // first 20 images of the simulator's door database (`otsv sim doors-db --seed 1`), rendered
 // once in memory, with the floor calibration the database records and the shipped
-// calibrated weights. Each iteration is one image: its scene (lines, gradients, bins,
-// Felzenszwalb regions; BM_DoorScene alone) and the detector, as `otsv eval doors` times
-// them (fps_<method>_320x240) without the image's decoding:
+// calibrated weights. Each iteration is all 20 images (so every figure is over the same
+// images; items_per_second is images per second): each image's scene (lines, gradients,
+// bins, Felzenszwalb regions; BM_DoorScene alone) and the detector, as `otsv eval doors`
+// times them (fps_<method>_320x240) without the image's decoding:
 //   taskset -c 0 build/benchmarks/doors_benchmark --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,13 +44,13 @@ const Images& GetImages() {
 
 void BM_DoorScene(benchmark::State& state) {
   const Images& im = GetImages();
-  std::size_t i = 0;
   for (auto _ : state) {
-    otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
-    benchmark::DoNotOptimize(scene.regions.data());
-    i = (i + 1) % im.images.size();
+    for (std::size_t i = 0; i < im.images.size(); ++i) {
+      otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
+      benchmark::DoNotOptimize(scene.regions.data());
+    }
   }
-  state.SetItemsProcessed(state.iterations());
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(im.images.size()));
 }
 BENCHMARK(BM_DoorScene)->Unit(benchmark::kMillisecond);
 
@@ -61,15 +63,15 @@ void BM_DetectDoors(benchmark::State& state) {
   state.SetLabel(method);
   const otsv::doors::DoorWeights weights = otsv::doors::DefaultDoorWeights(true);
   const otsv::doors::DetectorOptions base = otsv::doors::DetectorOptionsFor(method, {});
-  std::size_t i = 0;
   for (auto _ : state) {
-    otsv::doors::DetectorOptions options = base;
-    options.seed = base.seed * 1000003u + static_cast<std::uint32_t>(i);  // as the eval seeds each image
-    const otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
-    benchmark::DoNotOptimize(otsv::doors::DetectDoors(scene, weights, options));
-    i = (i + 1) % im.images.size();
+    for (std::size_t i = 0; i < im.images.size(); ++i) {
+      otsv::doors::DetectorOptions options = base;
+      options.seed = base.seed * 1000003u + static_cast<std::uint32_t>(i);  // as the eval seeds each image
+      const otsv::doors::DoorScene scene = otsv::doors::BuildDoorScene(im.images[i], im.calibrations[i]);
+      benchmark::DoNotOptimize(otsv::doors::DetectDoors(scene, weights, options));
+    }
   }
-  state.SetItemsProcessed(state.iterations());
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(im.images.size()));
 }
 BENCHMARK(BM_DetectDoors)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 

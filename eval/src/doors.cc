@@ -296,11 +296,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
     const bool uncal = method == "ddmcmc_uncalibrated";
     const doors::DoorWeights& w = uncal ? uncal_weights : weights;
     detector_options.push_back(doors::DetectorOptionsFor(uncal ? "ddmcmc" : method, o.detector));
-    // The stumps' vote (the line-pair method's, or the chains' with --confidence vote) says
-    // door from 0.5 on; E from the weights' threshold.
-    const bool votes = detector_options.back().method == doors::DetectorMethod::kAdaboost ||
-                       detector_options.back().confidence == doors::DoorConfidence::kVote;
-    setup.thresholds.push_back(votes && !w.stumps.empty() ? 0.5 : w.threshold);
+    setup.thresholds.push_back(doors::OperatingThreshold(detector_options.back(), w));
   }
   for (const char* m : {"ddmcmc_90", "ddmcmc", "mcmc", "adaboost"}) {
     if (std::find(setup.methods.begin(), setup.methods.end(), m) != setup.methods.end()) {

@@ -138,6 +138,17 @@ DoorConfidence ParseDoorConfidence(const std::string& name) {
   throw std::invalid_argument("unknown door confidence '" + name + "' (score or vote)");
 }
 
+namespace {
+// Whether DetectDoors scores its detections by the stumps' vote.
+bool ReportsVote(const DetectorOptions& o, const DoorWeights& weights) {
+  return !weights.stumps.empty() && (o.method == DetectorMethod::kAdaboost || o.confidence == DoorConfidence::kVote);
+}
+}  // namespace
+
+double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights) {
+  return ReportsVote(options, weights) ? 0.5 : weights.threshold;
+}
+
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base) {
   const bool early = method == "ddmcmc_90";
   base.method = ParseDetectorMethod(early ? "ddmcmc" : method);
@@ -248,7 +259,7 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     for (DoorHypothesis d : LinePairHypotheses(s, {o.mcmc.min_width_px, 0.95})) {
       d.cues = ComputeCues(s, d);
       // Eq. (5.21) as a score in [0, 1]: sign >= 0 is score >= 0.5.
-      d.score = weights.stumps.empty() ? weights.Score(d.cues) : 0.5 * (1.0 + weights.StumpMargin(d.cues));
+      d.score = ReportsVote(o, weights) ? 0.5 * (1.0 + weights.StumpMargin(d.cues)) : weights.Score(d.cues);
       if (d.score >= min_score) hyps.push_back(d);
     }
     auto kept = Suppress(std::move(hyps), o.nms_iou, s.width, s.height);
@@ -264,7 +275,7 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     if (d.score <= 0 || d.score < min_score) break;
     found.push_back(d);
   }
-  if (o.confidence == DoorConfidence::kVote && !weights.stumps.empty()) {
+  if (ReportsVote(o, weights)) {
     std::vector<DoorHypothesis> voted;
     for (DoorHypothesis& d : found) {
       d.score = 0.5 * (1.0 + weights.StumpMargin(d.cues));

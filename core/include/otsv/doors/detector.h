@@ -87,6 +87,11 @@ struct DetectorOptions {
 // Sec. 5.9). Throws std::invalid_argument for another name.
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base);
 
+// The score from which a detection of DetectDoors says "door": 0.5 where it reports the
+// stumps' vote (kAdaboost, or kVote, with weights that have stumps), else the weights'
+// operating threshold on E.
+double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights);
+
 // The best score after each iteration of one chain (Fig. 5.14).
 struct ChainTrace {
   std::vector<double> best_score;

@@ -96,11 +96,11 @@ doors::DetectorOptions DetectorOptionsOf(const EvalDoorsArgs& a) {
   try {
     d.confidence = doors::ParseDoorConfidence(a.confidence);
   } catch (const std::invalid_argument&) {
-    throw UsageError("--confidence: '" + a.confidence + "' unknown (score or vote)");
+    throw UsageError("--confidence: '" + a.confidence + "' unknown (score, vote or verify)");
   }
   if (!(d.min_vote >= 0 && d.min_vote <= 1)) throw UsageError("--min-vote: must be in [0, 1]");
-  if (d.min_vote > 0 && d.confidence != doors::DoorConfidence::kVote) {
-    throw UsageError("--min-vote: needs --confidence vote");
+  if (d.min_vote > 0 && d.confidence == doors::DoorConfidence::kScore) {
+    throw UsageError("--min-vote: needs --confidence vote or verify");
   }
   return d;
 }
@@ -144,7 +144,7 @@ int RunEvalDoors(const EvalDoorsArgs& a) {
 
 struct TrainDoorsArgs {
   eval::DoorTrainOptions options;
-  std::string db, out, classes = "0", calibration = "calibrated";
+  std::string db, out, classes = "0", calibration = "calibrated", base_weights;
   bool quiet = false;
 };
 
@@ -159,13 +159,23 @@ int RunTrainDoors(const TrainDoorsArgs& a, const std::string& command_line) {
   o.calibrated = a.calibration == "calibrated";
   o.command_line = command_line;
   o.progress = a.quiet ? nullptr : &std::cerr;
+  o.base_weights = a.base_weights;
   const eval::DoorTrainResult r = eval::TrainDoorWeights(o, a.out);
-  std::cout << "train doors: " << r.images << " images, " << r.positives << " door and " << r.negatives
-            << " non-door samples; weights";
-  for (std::size_t i = 0; i < doors::kNumCues; ++i) {
-    std::cout << " " << doors::CueName(i) << "=" << r.weights.weights[i];
+  std::cout << "train doors: " << r.images << " images";
+  if (o.base_weights.empty()) {
+    std::cout << ", " << r.positives << " door and " << r.negatives << " non-door samples; weights";
+    for (std::size_t i = 0; i < doors::kNumCues; ++i) {
+      std::cout << " " << doors::CueName(i) << "=" << r.weights.weights[i];
+    }
+    std::cout << "; threshold " << r.weights.threshold;
+  } else {
+    std::cout << ", the weights of " << o.base_weights.string();
   }
-  std::cout << "; threshold " << r.weights.threshold << "\nwrote " << a.out << "\n";
+  if (!r.weights.verifier.empty()) {
+    std::cout << "; verifier of " << r.weights.verifier.size() << " stumps from " << r.verifier_doors << " door and "
+              << r.verifier_non_doors << " non-door detections";
+  }
+  std::cout << "\nwrote " << a.out << "\n";
   return 0;
 }
 
@@ -203,10 +213,11 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   ed->add_option("--seed", eo.detector.seed, "Seed of the chains")->capture_default_str();
   ed->add_option("--max-doors", eo.detector.max_doors, "Doors searched per image")->capture_default_str();
   ed->add_option("--confidence", ea->confidence,
-                 "What MCMC and DDMCMC detections score: score (E, Eq. 5.8, which the chain maximises) or vote "
-                 "(the trained stumps' Eq. 5.21 on the found door's cues)")
+                 "What MCMC and DDMCMC detections score: score (E, Eq. 5.8, which the chain maximises), vote "
+                 "(the trained stumps' Eq. 5.21 on the found door's cues) or verify (the weights' verifier, "
+                 "Eq. 5.21 trained on DDMCMC's detections)")
       ->capture_default_str();
-  ed->add_option("--min-vote", eo.detector.min_vote, "With --confidence vote: drop detections voting below this")
+  ed->add_option("--min-vote", eo.detector.min_vote, "With --confidence vote or verify: drop detections voting below this")
       ->capture_default_str();
   ed->add_option("--max-iterations", eo.detector.mcmc.max_iterations, "Iterations per chain")->capture_default_str();
   ed->add_option("--rejections", eo.detector.mcmc.max_consecutive_rejections,
@@ -253,6 +264,12 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   td->add_option("--states", to.dataset.states, "Simulator door states counted")->capture_default_str();
   td->add_option("--rounds", to.adaboost.rounds, "Adaboost rounds")->capture_default_str();
   td->add_option("--mining-rounds", to.mining_rounds, "Rounds of hard-negative mining")->capture_default_str();
+  td->add_option("--weights", ta->base_weights,
+                 "Keep these weights (cue weights, stumps) and train only their verifier")
+      ->type_name("W.json");
+  td->add_option("--verifier-rounds", to.verifier_rounds,
+                 "Adaboost rounds of the verifier (trained on DDMCMC's detections; 0: none)")
+      ->capture_default_str();
   td->add_option("--sim-n", to.sim_n, "Images of the generated database")->capture_default_str();
   td->add_option("--sim-seed", to.sim_seed, "Seed of the generated database")->capture_default_str();
   td->add_flag("--skip-bad", to.dataset.skip_bad, "Skip bad items with a warning instead of failing");
@@ -260,9 +277,11 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   table->Add(td, [ta] {
     std::string cmd = "otsv train doors";
     if (!ta->db.empty()) cmd += " --db " + ta->db;
+    if (!ta->base_weights.empty()) cmd += " --weights " + ta->base_weights;
     cmd += " --split " + ta->options.split + " --calibration " + ta->calibration + " --rounds " +
            std::to_string(ta->options.adaboost.rounds) + " --mining-rounds " +
-           std::to_string(ta->options.mining_rounds);
+           std::to_string(ta->options.mining_rounds) + " --verifier-rounds " +
+           std::to_string(ta->options.verifier_rounds);
     if (ta->db.empty()) {
       cmd += " --sim-n " + std::to_string(ta->options.sim_n) + " --sim-seed " + std::to_string(ta->options.sim_seed);
     }

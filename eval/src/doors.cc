@@ -286,6 +286,10 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                                     " the floor calibration, but this run is " +
                                     (calibrated ? "calibrated" : "uncalibrated"));
   }
+  if (o.detector.confidence == doors::DoorConfidence::kVerify && weights.verifier.empty()) {
+    throw InputError(o.weights.empty() ? fs::path("the built-in weights") : o.weights,
+                     "verifier: none, which --confidence verify needs (otsv train doors trains one)");
+  }
 
   DoorEvalSetup setup;
   setup.methods = o.methods;
@@ -479,87 +483,158 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
 
 DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_weights) {
   fs::path db = o.db;
-  std::optional<fs::path> temp;
+  // The generated database goes when training ends, also by an error.
+  struct RemoveOnExit {
+    fs::path dir;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } temp;
   if (db.empty()) {
-    temp = fs::temp_directory_path() / fmt::format("otsv_train_doors_{}_{}", o.sim_seed, ::getpid());
+    temp.dir = fs::temp_directory_path() / fmt::format("otsv_train_doors_{}_{}", o.sim_seed, ::getpid());
     sim::DoorDbOptions so;
     so.n = o.sim_n;
     so.seed = o.sim_seed;
     so.overwrite = true;
     so.progress = o.progress;
-    sim::WriteDoorDb(so, *temp);
-    db = *temp;
+    sim::WriteDoorDb(so, temp.dir);
+    db = temp.dir;
   }
   const DoorDataset ds = ReadDoorDataset(db, o.dataset);
   const bool calibrated = o.calibrated && ds.simulator;
-  std::vector<doors::TrainingSample> samples;
-  int images = 0;
   std::vector<const DoorImage*> items;
   for (const auto& im : ds.images) {
     if (InSplit(im.index, o.split)) items.push_back(&im);
   }
-  Progress progress("train doors", items.size(), o.progress);
-  for (const DoorImage* item : items) {
-    const LoadedImage im = Load(*item, ds, calibrated, o.max_width_px);
-    const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
-    std::vector<DoorHypothesis> gt;
-    for (const auto& d : im.doors) {
-      if (d.model) gt.push_back(*d.model);
-    }
-    auto s = doors::CollectTrainingSamples(scene, gt, o.samples, static_cast<std::uint32_t>(item->index));
-    samples.insert(samples.end(), s.begin(), s.end());
-    ++images;
-    progress.Tick();
-  }
   DoorTrainResult r;
-  r.images = images;
-  auto count = [&] {
-    r.positives = r.negatives = 0;
-    for (const auto& s : samples) (s.door ? r.positives : r.negatives) += 1;
-    if (r.positives == 0 || r.negatives == 0) {
-      throw InputError(db, "training needs doors and non-doors; the '" + o.split + "' split has " +
-                               std::to_string(r.positives) + " door and " + std::to_string(r.negatives) +
-                               " non-door samples");
-    }
-  };
-  count();
-  r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
-  int mined = 0;
-  for (int round = 0; round < o.mining_rounds; ++round) {
-    Progress mining("train doors: hard negatives", (items.size() + o.mining_stride - 1) / o.mining_stride, o.progress);
-    for (std::size_t k = 0; k < items.size(); k += o.mining_stride) {
+  r.images = static_cast<int>(items.size());
+  // DDMCMC with the current weights on every stride-th training image (seeded by
+  // round_seed and the image; min_score and early_stop as DetectorOptions' min_score and
+  // early_stop_fraction); `take` sees each image's detections.
+  auto detect_all = [&](const std::string& what, std::size_t stride, std::uint32_t round_seed, double min_score,
+                        double early_stop, const auto& take) {
+    Progress p("train doors: " + what, (items.size() + stride - 1) / stride, o.progress);
+    for (std::size_t k = 0; k < items.size(); k += stride) {
       const LoadedImage im = Load(*items[k], ds, calibrated, o.max_width_px);
       const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
       doors::DetectorOptions d;
       d.method = doors::DetectorMethod::kDdmcmc;
-      d.min_score = 0;
-      d.seed = 7919u * (round + 1) + static_cast<std::uint32_t>(items[k]->index);
-      for (const auto& h : doors::DetectDoors(scene, r.weights, d)) {
-        double best = 0;
-        for (const auto& g : im.doors) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
-        for (const auto& g : im.ignored) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
-        if (best < o.samples.negative_iou) {
-          samples.push_back({h.cues, false});
-          ++mined;
-        }
-      }
-      mining.Tick();
+      d.min_score = min_score;
+      d.mcmc.early_stop_fraction = early_stop;
+      d.seed = 7919u * round_seed + static_cast<std::uint32_t>(items[k]->index);
+      take(im, doors::DetectDoors(scene, r.weights, d));
+      p.Tick();
     }
+  };
+
+  nlohmann::json training;
+  if (!o.base_weights.empty()) {
+    // Only the verifier: the cue weights, stumps and their record are the base file's.
+    r.weights = doors::ReadDoorWeights(o.base_weights);
+    if (r.weights.calibrated != calibrated) {
+      throw InputError(o.base_weights, std::string("trained ") + (r.weights.calibrated ? "with" : "without") +
+                                           " the floor calibration, but this training is " +
+                                           (calibrated ? "calibrated" : "uncalibrated"));
+    }
+    training = nlohmann::json::parse(r.weights.training_json);
+  } else {
+    std::vector<doors::TrainingSample> samples;
+    Progress progress("train doors", items.size(), o.progress);
+    for (const DoorImage* item : items) {
+      const LoadedImage im = Load(*item, ds, calibrated, o.max_width_px);
+      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
+      std::vector<DoorHypothesis> gt;
+      for (const auto& d : im.doors) {
+        if (d.model) gt.push_back(*d.model);
+      }
+      auto s = doors::CollectTrainingSamples(scene, gt, o.samples, static_cast<std::uint32_t>(item->index));
+      samples.insert(samples.end(), s.begin(), s.end());
+      progress.Tick();
+    }
+    auto count = [&] {
+      r.positives = r.negatives = 0;
+      for (const auto& s : samples) (s.door ? r.positives : r.negatives) += 1;
+      if (r.positives == 0 || r.negatives == 0) {
+        throw InputError(db, "training needs doors and non-doors; the '" + o.split + "' split has " +
+                                 std::to_string(r.positives) + " door and " + std::to_string(r.negatives) +
+                                 " non-door samples");
+      }
+    };
     count();
     r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
+    int mined = 0;
+    for (int round = 0; round < o.mining_rounds; ++round) {
+      detect_all("hard negatives", o.mining_stride, static_cast<std::uint32_t>(round + 1), 0.0, 0.0,
+                 [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found) {
+                   for (const auto& h : found) {
+                     double best = 0;
+                     for (const auto& g : im.doors) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
+                     for (const auto& g : im.ignored) {
+                       best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
+                     }
+                     if (best < o.samples.negative_iou) {
+                       samples.push_back({h.cues, false});
+                       ++mined;
+                     }
+                   }
+                 });
+      count();
+      r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
+    }
+    training = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
+                {"split", o.split},
+                {"images", r.images},
+                {"positives", r.positives},
+                {"negatives", r.negatives},
+                {"rounds", o.adaboost.rounds},
+                {"mining_rounds", o.mining_rounds},
+                {"mining_stride", o.mining_stride},
+                {"mined_negatives", mined},
+                {"command", o.command_line}};
+    if (o.db.empty()) training["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
   }
-  if (temp) fs::remove_all(*temp);
-  nlohmann::json training = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
-                             {"split", o.split},
-                             {"images", images},
-                             {"positives", r.positives},
-                             {"negatives", r.negatives},
-                             {"rounds", o.adaboost.rounds},
-                             {"mining_rounds", o.mining_rounds},
-                             {"mining_stride", o.mining_stride},
-                             {"mined_negatives", mined},
-                             {"command", o.command_line}};
-  if (o.db.empty()) training["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
+
+  // The verifier (weights.h): the final weights' own detections, with the detector's
+  // defaults (the eval's), by full maximisation and with the 90%-maximised stop (which it
+  // ranks too: its chains end on less converged hypotheses), labelled as the eval matches
+  // them at IoU 0.5 (one-to-one, in order of E); those on doors that count neither way are
+  // left out.
+  r.weights.verifier.clear();
+  if (o.verifier_rounds > 0) {
+    std::vector<doors::TrainingSample> found_samples;
+    const double ninety = doors::DetectorOptionsFor("ddmcmc_90", {}).mcmc.early_stop_fraction;
+    for (const double early_stop : {0.0, ninety}) {
+      detect_all(early_stop > 0 ? "verifier (90% stop)" : "verifier", 1, 0, -1.0, early_stop,
+                 [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found) {
+                   const auto matches = MatchDetections(found, im, 0.5);
+                   for (std::size_t k = 0; k < found.size(); ++k) {
+                     if (matches[k] == Match::kIgnored) continue;
+                     found_samples.push_back({found[k].cues, matches[k] == Match::kTp});
+                     (matches[k] == Match::kTp ? r.verifier_doors : r.verifier_non_doors) += 1;
+                   }
+                 });
+    }
+    if (r.verifier_doors == 0 || r.verifier_non_doors == 0) {
+      throw InputError(db, "the verifier needs detections on doors and off them; DDMCMC made " +
+                               std::to_string(r.verifier_doors) + " and " + std::to_string(r.verifier_non_doors) +
+                               " on the '" + o.split + "' split (--verifier-rounds 0 trains none)");
+    }
+    doors::AdaboostOptions vo = o.adaboost;
+    vo.rounds = o.verifier_rounds;
+    r.weights.verifier = doors::TrainAdaboost(found_samples, vo, calibrated).stumps;
+    nlohmann::json verifier = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
+                               {"split", o.split},
+                               {"images", r.images},
+                               {"rounds", o.verifier_rounds},
+                               {"doors", r.verifier_doors},
+                               {"non_doors", r.verifier_non_doors},
+                               {"command", o.command_line}};
+    if (o.db.empty()) verifier["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
+    training["verifier"] = verifier;
+  } else {
+    training.erase("verifier");
+  }
   r.weights.training_json = training.dump();
   doors::WriteDoorWeights(out_weights, r.weights);
   return r;

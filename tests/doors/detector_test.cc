@@ -112,6 +112,46 @@ TEST(DetectDoors, TheVoteConfidenceScoresTheSameDoorsByTheStumps) {
   EXPECT_THROW(ParseDoorConfidence("votes"), std::invalid_argument);
 }
 
+// The verify confidence: the same doors again, each scored by the weights' verifier (the
+// classifier trained on DDMCMC's own detections); the shipped weights have one, and it says
+// door for the synthetic door. Weights without a verifier are refused, not scored by E.
+TEST(DetectDoors, TheVerifyConfidenceScoresTheSameDoorsByTheVerifier) {
+  const auto s = MakeSyntheticDoor();
+  const DoorScene scene = BuildDoorScene(s.image, Calibration());
+  const DoorWeights w = DefaultDoorWeights(true);
+  ASSERT_FALSE(w.verifier.empty());
+  DetectorOptions o;
+  o.max_doors = 3;
+  o.min_score = 0;
+  const auto scored = DetectDoors(scene, w, o);
+  o.confidence = DoorConfidence::kVerify;
+  const auto verified = DetectDoors(scene, w, o);
+  ASSERT_GE(scored.size(), 2u);
+  ASSERT_EQ(verified.size(), scored.size());
+  for (std::size_t i = 0; i < verified.size(); ++i) {
+    EXPECT_DOUBLE_EQ(verified[i].x_r, scored[i].x_r);
+    EXPECT_DOUBLE_EQ(verified[i].y_lt, scored[i].y_lt);
+    EXPECT_NEAR(verified[i].score, 0.5 * (1.0 + w.VerifierMargin(verified[i].cues)), 1e-12);
+  }
+  EXPECT_GT(HypothesisIou(verified[0], s.door, 320, 240), 0.7);
+  EXPECT_GE(verified[0].score, 0.5);
+  EXPECT_DOUBLE_EQ(OperatingThreshold(o, w), 0.5);
+  // min_vote applies to the verifier's vote as to the stumps'.
+  o.min_vote = 0.999;
+  for (const auto& d : DetectDoors(scene, w, o)) EXPECT_GE(d.score, 0.999);
+  o.min_vote = 0;
+  DoorWeights without = w;
+  without.verifier.clear();
+  EXPECT_THROW(DetectDoors(scene, without, o), std::invalid_argument);
+  // The line-pair method reports its stumps' vote whatever the confidence.
+  o.method = DetectorMethod::kAdaboost;
+  for (const auto& d : DetectDoors(scene, without, o)) {
+    EXPECT_NEAR(d.score, 0.5 * (1.0 + w.StumpMargin(d.cues)), 1e-12);
+  }
+  EXPECT_EQ(ParseDoorConfidence("verify"), DoorConfidence::kVerify);
+  EXPECT_EQ(ToString(DoorConfidence::kVerify), "verify");
+}
+
 TEST(DetectDoors, FindsRenderedSimulatorDoorsNearTheirLabels) {
   sim::DoorDbOptions so;
   so.seed = 3;

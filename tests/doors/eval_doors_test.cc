@@ -4,9 +4,12 @@
 #include "otsv/eval/doors_open.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <sstream>
 
+#include "otsv/doors/default_weights.h"
 #include "otsv/image/image_io.h"
 #include "otsv/sim/door_db.h"
 #include "test_util.h"
@@ -142,6 +145,106 @@ TEST_F(EvalDoorsTest, TrainsWeightsOnATinyDatabaseAndRefusesBadInput) {
   fs::create_directories(dir_ / "empty" / "images");
   otsv::testing::WriteText(dir_ / "empty" / "db.json", R"({"format": "otsv-door-db", "width_px": 320, "height_px": 240})");
   EXPECT_NE(InputErrorOf([&] { ReadDoorDataset(dir_ / "empty"); }).find("empty"), std::string::npos);
+}
+
+// Training only a verifier keeps the base file's cue weights, stumps and record; without
+// rounds there is none; --confidence verify then names the weights file.
+TEST_F(EvalDoorsTest, TrainsAVerifierForGivenWeights) {
+  sim::DoorDbOptions so;
+  so.n = 12;
+  so.seed = 4;
+  sim::WriteDoorDb(so, dir_ / "db");
+  const doors::DoorWeights base = doors::DefaultDoorWeights(true);
+  doors::WriteDoorWeights(dir_ / "base.json", base);
+  DoorTrainOptions t;
+  t.db = dir_ / "db";
+  t.split = "all";
+  t.base_weights = dir_ / "base.json";
+  const DoorTrainResult r = TrainDoorWeights(t, dir_ / "v.json");
+  const doors::DoorWeights v = doors::ReadDoorWeights(dir_ / "v.json");
+  EXPECT_EQ(v.weights, base.weights);
+  EXPECT_DOUBLE_EQ(v.threshold, base.threshold);
+  ASSERT_EQ(v.stumps.size(), base.stumps.size());
+  EXPECT_DOUBLE_EQ(v.stumps.back().alpha, base.stumps.back().alpha);
+  EXPECT_FALSE(v.verifier.empty());
+  EXPECT_LE(v.verifier.size(), 40u);
+  EXPECT_GT(r.verifier_doors, 0);
+  EXPECT_GT(r.verifier_non_doors, 0);
+  const nlohmann::json training = nlohmann::json::parse(v.training_json);
+  EXPECT_EQ(training.at("mined_negatives"), nlohmann::json::parse(base.training_json).at("mined_negatives"));
+  EXPECT_EQ(training.at("verifier").at("doors"), r.verifier_doors);
+
+  t.verifier_rounds = 0;
+  TrainDoorWeights(t, dir_ / "none.json");
+  const doors::DoorWeights none = doors::ReadDoorWeights(dir_ / "none.json");
+  EXPECT_TRUE(none.verifier.empty());
+  EXPECT_FALSE(nlohmann::json::parse(none.training_json).contains("verifier"));
+  DoorEvalOptions o;
+  o.db = dir_ / "db";
+  o.weights = dir_ / "none.json";
+  o.methods = {"ddmcmc_90"};
+  o.detector.confidence = doors::DoorConfidence::kVerify;
+  const std::string msg = InputErrorOf([&] { RunDoorEval(o, dir_ / "out"); });
+  EXPECT_NE(msg.find("none.json: verifier: none"), std::string::npos) << msg;
+  // Base weights trained for the other calibration.
+  t.base_weights = dir_ / "base_uncal.json";
+  doors::WriteDoorWeights(t.base_weights, doors::DefaultDoorWeights(false));
+  EXPECT_NE(InputErrorOf([&] { TrainDoorWeights(t, dir_ / "x.json"); }).find("calibration"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+}
+
+// The shipped verifier (trained on seed 7's database) on a database it never saw (seed 3):
+// the same chains' detections, ranked by the verifier, put the doors above the non-doors
+// more often than ranked by E. Measured on seed 1's test split, 60 images at a time, the
+// area under the ROC of detections on doors against the others rose from 0.79-0.93 to
+// 0.86-0.96 in each of 8 slices (README).
+TEST_F(EvalDoorsTest, TheVerifierRanksUnseenDetectionsBetterThanTheScore) {
+  DoorEvalOptions o;
+  o.sim_n = 60;
+  o.sim_seed = 3;
+  o.split = "all";
+  o.methods = {"ddmcmc_90"};
+  const DoorEvalResult by_score = RunDoorEval(o, dir_ / "score");
+  o.db = dir_ / "score" / "db";
+  o.detector.confidence = doors::DoorConfidence::kVerify;
+  const DoorEvalResult by_verifier = RunDoorEval(o, dir_ / "verify");
+  EXPECT_EQ(ReadSummary(dir_ / "verify" / "summary.json").config["confidence"], "verify");
+  // (score, on a door) of each detection that counts, from detections_ddmcmc_90.csv.
+  auto read = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::pair<double, bool>> out;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      if (f.at(12) == "ignored") continue;
+      out.emplace_back(std::stod(f.at(11)), f.at(12) == "tp");
+    }
+    return out;
+  };
+  // Share of (door, non-door) pairs the score orders right, ties half.
+  auto auc = [](const std::vector<std::pair<double, bool>>& d) {
+    double right = 0, pairs = 0;
+    for (const auto& [sp, p] : d) {
+      for (const auto& [sn, n] : d) {
+        if (!p || n) continue;
+        right += sp > sn ? 1.0 : sp == sn ? 0.5 : 0.0;
+        pairs += 1;
+      }
+    }
+    return right / pairs;
+  };
+  const auto e = read(dir_ / "score" / "detections_ddmcmc_90.csv");
+  const auto v = read(dir_ / "verify" / "detections_ddmcmc_90.csv");
+  ASSERT_EQ(e.size(), v.size());
+  ASSERT_GE(e.size(), 40u);
+  for (std::size_t k = 0; k < e.size(); ++k) EXPECT_EQ(e[k].second, v[k].second) << "detection " << k;
+  const double auc_e = auc(e), auc_v = auc(v);
+  std::cout << "ROC area of the detections' ranking: E " << auc_e << ", verifier " << auc_v << "\n";
+  EXPECT_GT(auc_v, auc_e + 0.02);
+  EXPECT_EQ(by_verifier.methods[0].gt_doors, by_score.methods[0].gt_doors);
 }
 
 // The corridor drive (Fig. 5.25), 0.6 m of it past the first door on each side: both are

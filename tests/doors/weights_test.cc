@@ -38,7 +38,27 @@ TEST_F(WeightsFileTest, RoundTrips) {
   EXPECT_DOUBLE_EQ(r.threshold, 0.42);
   ASSERT_EQ(r.stumps.size(), 2u);
   EXPECT_EQ(r.stumps[1].cue, 10);
+  EXPECT_TRUE(r.verifier.empty());
   EXPECT_NE(r.training_json.find("otsv train doors"), std::string::npos);
+  // A file without a verifier has no "verifier" key; with one, it reads back.
+  EXPECT_EQ(testing::ReadAll(dir_ / "w.json").find("verifier"), std::string::npos);
+  w.verifier = {{5, 0.6, 0.9}, {2, 0.8, -0.2}};
+  WriteDoorWeights(dir_ / "v.json", w);
+  const DoorWeights v = ReadDoorWeights(dir_ / "v.json");
+  ASSERT_EQ(v.verifier.size(), 2u);
+  EXPECT_EQ(v.verifier[0].cue, 5);
+  EXPECT_DOUBLE_EQ(v.verifier[1].threshold, 0.8);
+  EXPECT_DOUBLE_EQ(v.verifier[1].alpha, -0.2);
+  EXPECT_EQ(v.stumps.size(), 2u);
+  // Its margin (Eq. 5.21 without the sign): colour 0.7 >= 0.6 votes +0.9, edge gradient
+  // 0.5 < 0.8 votes -1 * -0.2; over |0.9| + |-0.2|.
+  CueVector cues{};
+  cues[5] = 0.7;
+  cues[2] = 0.5;
+  EXPECT_NEAR(v.VerifierMargin(cues), (0.9 + 0.2) / 1.1, 1e-12);
+  cues[5] = 0.1;
+  EXPECT_NEAR(v.VerifierMargin(cues), (-0.9 + 0.2) / 1.1, 1e-12);
+  EXPECT_DOUBLE_EQ(DoorWeights{}.VerifierMargin(cues), 0.0);
 }
 
 TEST_F(WeightsFileTest, RefusesBadFilesWithOneClearMessage) {
@@ -60,6 +80,12 @@ TEST_F(WeightsFileTest, RefusesBadFilesWithOneClearMessage) {
   EXPECT_NE(InputErrorOf([&] { ReadDoorWeights(Write("zero.json", File(kCues, "[0,0,0,0,0,0,0,0,0,0,0]"))); })
                 .find("all zero"),
             std::string::npos);
+  // A verifier stump naming an unknown cue: the message names the entry.
+  const std::string bad_verifier = InputErrorOf([&] {
+    ReadDoorWeights(Write("ver.json", File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]",
+                                           R"(, "verifier": [{"cue": "knob", "threshold": 0.5, "alpha": 1}])")));
+  });
+  EXPECT_NE(bad_verifier.find("verifier[0].cue: unknown cue 'knob'"), std::string::npos) << bad_verifier;
   // A valid file reads.
   EXPECT_NO_THROW(ReadDoorWeights(Write("ok.json", File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]"))));
 }

@@ -130,23 +130,36 @@ DetectorMethod ParseDetectorMethod(const std::string& name) {
   throw std::invalid_argument("unknown door detector '" + name + "' (adaboost, mcmc, ddmcmc, ddmcmc_90)");
 }
 
-std::string ToString(DoorConfidence confidence) { return confidence == DoorConfidence::kVote ? "vote" : "score"; }
+std::string ToString(DoorConfidence confidence) {
+  switch (confidence) {
+    case DoorConfidence::kVote:
+      return "vote";
+    case DoorConfidence::kVerify:
+      return "verify";
+    case DoorConfidence::kScore:
+      break;
+  }
+  return "score";
+}
 
 DoorConfidence ParseDoorConfidence(const std::string& name) {
   if (name == "score") return DoorConfidence::kScore;
   if (name == "vote") return DoorConfidence::kVote;
-  throw std::invalid_argument("unknown door confidence '" + name + "' (score or vote)");
+  if (name == "verify") return DoorConfidence::kVerify;
+  throw std::invalid_argument("unknown door confidence '" + name + "' (score, vote or verify)");
 }
 
 namespace {
-// Whether DetectDoors scores its detections by the stumps' vote.
-bool ReportsVote(const DetectorOptions& o, const DoorWeights& weights) {
-  return !weights.stumps.empty() && (o.method == DetectorMethod::kAdaboost || o.confidence == DoorConfidence::kVote);
+// The stumps whose vote DetectDoors reports as its detections' score; null: E.
+const std::vector<Stump>* ReportedStumps(const DetectorOptions& o, const DoorWeights& weights) {
+  if (o.method != DetectorMethod::kAdaboost && o.confidence == DoorConfidence::kVerify) return &weights.verifier;
+  const bool vote = o.method == DetectorMethod::kAdaboost || o.confidence == DoorConfidence::kVote;
+  return vote && !weights.stumps.empty() ? &weights.stumps : nullptr;
 }
 }  // namespace
 
 double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights) {
-  return ReportsVote(options, weights) ? 0.5 : weights.threshold;
+  return ReportedStumps(options, weights) != nullptr ? 0.5 : weights.threshold;
 }
 
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base) {
@@ -253,13 +266,17 @@ DoorHypothesis RunChain(const DoorScene& s, const DoorWeights& weights, Detector
 
 std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& weights, const DetectorOptions& o,
                                         ChainTrace* trace) {
+  const std::vector<Stump>* vote = ReportedStumps(o, weights);
+  if (vote != nullptr && vote->empty()) {
+    throw std::invalid_argument("door confidence 'verify' needs weights with a verifier (otsv train doors adds one)");
+  }
   if (o.method == DetectorMethod::kAdaboost) {
     const double min_score = o.min_score >= 0 ? o.min_score : 0.35;
     std::vector<DoorHypothesis> hyps;
     for (DoorHypothesis d : LinePairHypotheses(s, {o.mcmc.min_width_px, 0.95})) {
       d.cues = ComputeCues(s, d);
       // Eq. (5.21) as a score in [0, 1]: sign >= 0 is score >= 0.5.
-      d.score = ReportsVote(o, weights) ? 0.5 * (1.0 + weights.StumpMargin(d.cues)) : weights.Score(d.cues);
+      d.score = vote != nullptr ? 0.5 * (1.0 + StumpVoteMargin(*vote, d.cues)) : weights.Score(d.cues);
       if (d.score >= min_score) hyps.push_back(d);
     }
     auto kept = Suppress(std::move(hyps), o.nms_iou, s.width, s.height);
@@ -275,10 +292,10 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     if (d.score <= 0 || d.score < min_score) break;
     found.push_back(d);
   }
-  if (ReportsVote(o, weights)) {
+  if (vote != nullptr) {
     std::vector<DoorHypothesis> voted;
     for (DoorHypothesis& d : found) {
-      d.score = 0.5 * (1.0 + weights.StumpMargin(d.cues));
+      d.score = 0.5 * (1.0 + StumpVoteMargin(*vote, d.cues));
       if (d.score >= o.min_vote) voted.push_back(d);
     }
     return voted;

@@ -31,7 +31,46 @@ double FiniteNumber(const nlohmann::json& j, const std::filesystem::path& path, 
   return v;
 }
 
+// The array `key` of {"cue", "threshold", "alpha"} objects, if present.
+std::vector<Stump> ParseStumps(const nlohmann::json& j, const std::string& key, const std::filesystem::path& path) {
+  std::vector<Stump> out;
+  if (!j.contains(key)) return out;
+  if (!j[key].is_array()) throw InputError(path, key + ": not an array");
+  for (std::size_t k = 0; k < j[key].size(); ++k) {
+    const auto& s = j[key][k];
+    const std::string field = key + "[" + std::to_string(k) + "]";
+    if (!s.is_object() || !s.contains("cue") || !s["cue"].is_string() || !s.contains("threshold") ||
+        !s.contains("alpha")) {
+      throw InputError(path, field + ": needs cue, threshold and alpha");
+    }
+    Stump st;
+    st.cue = CueIndex(s["cue"].get<std::string>());
+    if (st.cue < 0) throw InputError(path, field + ".cue: unknown cue '" + s["cue"].get<std::string>() + "'");
+    st.threshold = FiniteNumber(s["threshold"], path, field + ".threshold");
+    st.alpha = FiniteNumber(s["alpha"], path, field + ".alpha");
+    out.push_back(st);
+  }
+  return out;
+}
+
+nlohmann::ordered_json StumpsJson(const std::vector<Stump>& stumps) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const Stump& s : stumps) {
+    out.push_back({{"cue", std::string(CueName(s.cue))}, {"threshold", s.threshold}, {"alpha", s.alpha}});
+  }
+  return out;
+}
+
 }  // namespace
+
+double StumpVoteMargin(const std::vector<Stump>& stumps, const CueVector& cues) {
+  double sum = 0, total = 0;
+  for (const Stump& s : stumps) {
+    sum += s.alpha * (cues[s.cue] >= s.threshold ? 1.0 : -1.0);
+    total += std::abs(s.alpha);
+  }
+  return total > 0 ? sum / total : 0.0;
+}
 
 DoorWeights DoorWeights::Uniform(bool calibrated) {
   DoorWeights w;
@@ -49,14 +88,9 @@ double DoorWeights::Score(const CueVector& cues) const {
   return total > 0 ? sum / total : 0.0;
 }
 
-double DoorWeights::StumpMargin(const CueVector& cues) const {
-  double sum = 0, total = 0;
-  for (const Stump& s : stumps) {
-    sum += s.alpha * (cues[s.cue] >= s.threshold ? 1.0 : -1.0);
-    total += std::abs(s.alpha);
-  }
-  return total > 0 ? sum / total : 0.0;
-}
+double DoorWeights::StumpMargin(const CueVector& cues) const { return StumpVoteMargin(stumps, cues); }
+
+double DoorWeights::VerifierMargin(const CueVector& cues) const { return StumpVoteMargin(verifier, cues); }
 
 DoorWeights ReadDoorWeights(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -110,23 +144,8 @@ DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::pat
   if (j.contains("typical_door_score")) {
     w.typical_door_score = FiniteNumber(j["typical_door_score"], path, "typical_door_score");
   }
-  if (j.contains("stumps")) {
-    if (!j["stumps"].is_array()) throw InputError(path, "stumps: not an array");
-    for (std::size_t k = 0; k < j["stumps"].size(); ++k) {
-      const auto& s = j["stumps"][k];
-      const std::string field = "stumps[" + std::to_string(k) + "]";
-      if (!s.is_object() || !s.contains("cue") || !s["cue"].is_string() || !s.contains("threshold") ||
-          !s.contains("alpha")) {
-        throw InputError(path, field + ": needs cue, threshold and alpha");
-      }
-      Stump st;
-      st.cue = CueIndex(s["cue"].get<std::string>());
-      if (st.cue < 0) throw InputError(path, field + ".cue: unknown cue '" + s["cue"].get<std::string>() + "'");
-      st.threshold = FiniteNumber(s["threshold"], path, field + ".threshold");
-      st.alpha = FiniteNumber(s["alpha"], path, field + ".alpha");
-      w.stumps.push_back(st);
-    }
-  }
+  w.stumps = ParseStumps(j, "stumps", path);
+  w.verifier = ParseStumps(j, "verifier", path);
   if (j.contains("training")) w.training_json = j["training"].dump();
   return w;
 }
@@ -146,11 +165,9 @@ void WriteDoorWeights(const std::filesystem::path& path, const DoorWeights& w) {
   j["weights"] = weights;
   j["threshold"] = w.threshold;
   j["typical_door_score"] = w.typical_door_score;
-  nlohmann::ordered_json stumps = nlohmann::ordered_json::array();
-  for (const Stump& s : w.stumps) {
-    stumps.push_back({{"cue", std::string(CueName(s.cue))}, {"threshold", s.threshold}, {"alpha", s.alpha}});
-  }
-  j["stumps"] = stumps;
+  j["stumps"] = StumpsJson(w.stumps);
+  // Only where there is one, so that a file without it reads back and writes the same.
+  if (!w.verifier.empty()) j["verifier"] = StumpsJson(w.verifier);
   j["training"] = nlohmann::ordered_json::parse(w.training_json);
   WriteFileAtomic(path, j.dump(2) + "\n");
 }

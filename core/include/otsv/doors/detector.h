@@ -55,12 +55,18 @@ struct McmcOptions {
 //   - kScore: E(d) of Eq. (5.8), which the chain maximises;
 //   - kVote (ours): the strong classifier of Eq. (5.21) on the detection's cues, as
 //     0.5 (1 + margin) in [0, 1] (>= 0.5: the classifier says door), the line-pair
-//     method's score. The chain still maximises E and the sequential search still stops
-//     on E; the vote only ranks what was found. It needs weights with stumps (else the
-//     score stays E). The line-pair vote does better than E at low false-positive rates
-//     (README, "Door detection"), and ranking the chains' detections by it does too.
-enum class DoorConfidence { kScore, kVote };
-// "score", "vote".
+//     method's score. It needs weights with stumps (else the score stays E). The line-pair
+//     vote does better than E at low false-positive rates (README, "Door detection"), and
+//     ranking the chains' detections by it does too.
+//   - kVerify (ours): the same with the weights' verifier (weights.h), the classifier
+//     trained on DDMCMC's own detections; it needs weights with a verifier (DetectDoors
+//     throws std::invalid_argument otherwise). It ranks the chains' detections best
+//     (README).
+// With kVote and kVerify the chain still maximises E and the sequential search still
+// stops on E; the classifier only ranks what was found. The line-pair method (kAdaboost)
+// reports its stumps' vote whatever this says.
+enum class DoorConfidence { kScore, kVote, kVerify };
+// "score", "vote", "verify".
 std::string ToString(DoorConfidence confidence);
 // Throws std::invalid_argument for another name.
 DoorConfidence ParseDoorConfidence(const std::string& name);
@@ -69,8 +75,8 @@ struct DetectorOptions {
   DetectorMethod method = DetectorMethod::kDdmcmc;
   McmcOptions mcmc;
   DoorConfidence confidence = DoorConfidence::kScore;
-  // With kVote: detections whose vote is below this are dropped (after the search, so a
-  // dropped door's zone is still excluded from the next chain); 0 keeps all.
+  // With kVote or kVerify: detections whose vote is below this are dropped (after the
+  // search, so a dropped door's zone is still excluded from the next chain); 0 keeps all.
   double min_vote = 0.0;
   int max_doors = 3;
   // The sequential search stops at a door scoring below this; < 0: the weights' threshold
@@ -87,9 +93,9 @@ struct DetectorOptions {
 // Sec. 5.9). Throws std::invalid_argument for another name.
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base);
 
-// The score from which a detection of DetectDoors says "door": 0.5 where it reports the
-// stumps' vote (kAdaboost, or kVote, with weights that have stumps), else the weights'
-// operating threshold on E.
+// The score from which a detection of DetectDoors says "door": 0.5 where it reports a
+// classifier's vote (kAdaboost or kVote with weights that have stumps, kVerify), else the
+// weights' operating threshold on E.
 double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights);
 
 // The best score after each iteration of one chain (Fig. 5.14).

@@ -11,7 +11,14 @@
 //    "threshold": t,                          // operating score threshold, in [0, 1]
 //    "typical_door_score": s,                 // median score of the training doors
 //    "stumps": [{"cue": "width", "threshold": x, "alpha": a}, ...],  // Eq. (5.21)
+//    "verifier": [{"cue": ..., "threshold": x, "alpha": a}, ...],    // optional, below
 //    "training": {...}}                       // how they were made (free-form)
+//
+// The verifier (ours) is a second strong classifier of Eq. (5.21), trained by the same
+// Adaboost on the detections that DDMCMC makes on the training images with these weights
+// (a detection matching a labelled door is a door, one matching none is not). The stumps
+// learn doors against line pairs and random hypotheses; the verifier learns them against
+// the hypotheses the chains end on, which maximise E and are the hard negatives.
 //
 // A file whose cue list differs from this build's (weights from another cue set) is
 // refused with a message naming the file and the first differing cue.
@@ -33,12 +40,17 @@ struct Stump {
   double alpha = 0;
 };
 
+// sum_n alpha_n h_n(x) / sum_n |alpha_n| over `stumps`, in [-1, 1] (Eq. 5.21 without the
+// sign); 0 for none.
+double StumpVoteMargin(const std::vector<Stump>& stumps, const CueVector& cues);
+
 struct DoorWeights {
   CueVector weights{};  // alpha_i (prior) and beta_j (data), Eq. (5.4), (5.8)
   bool calibrated = true;
   double threshold = 0.5;
   double typical_door_score = 0.8;
   std::vector<Stump> stumps;
+  std::vector<Stump> verifier;  // empty: none
   std::string training_json = "{}";  // the "training" object, serialised
 
   // All weights 1: the unweighted score of Fig. 5.14.
@@ -48,6 +60,8 @@ struct DoorWeights {
   // The strong classifier's margin sum_n alpha_n h_n(x) / sum_n alpha_n, in [-1, 1]
   // (Eq. 5.21 without the sign).
   double StumpMargin(const CueVector& cues) const;
+  // The same margin of the verifier's stumps.
+  double VerifierMargin(const CueVector& cues) const;
 };
 
 // Throws InputError naming the file (and the field) for a missing or unreadable file,

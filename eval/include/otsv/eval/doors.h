@@ -100,13 +100,20 @@ struct DoorTrainOptions {
   // and its detections away from every door join the non-doors; then train again.
   int mining_rounds = 2;
   int mining_stride = 2;
+  // The verifier (doors/weights.h): Adaboost rounds on the final weights' DDMCMC
+  // detections of every training image; 0 trains none.
+  int verifier_rounds = 40;
+  // Non-empty: keep this file's cue weights and stumps (and its "training" record) and
+  // train only the verifier.
+  std::filesystem::path base_weights;
   std::string command_line;  // recorded in the weights file
   std::ostream* progress = nullptr;
 };
 
 struct DoorTrainResult {
   doors::DoorWeights weights;
-  int images = 0, positives = 0, negatives = 0;
+  int images = 0, positives = 0, negatives = 0;  // positives, negatives: 0 with base_weights
+  int verifier_doors = 0, verifier_non_doors = 0;
 };
 
 DoorTrainResult TrainDoorWeights(const DoorTrainOptions& options, const std::filesystem::path& out_weights);

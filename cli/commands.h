@@ -15,6 +15,9 @@
 namespace otsv::eval {
 struct Shard;
 }  // namespace otsv::eval
+namespace otsv::doors {
+struct DetectorOptions;
+}  // namespace otsv::doors
 
 namespace otsv::cli {
 
@@ -53,6 +56,10 @@ eval::Shard ParseShardOption(const std::string& text);
 void AddEvalPersonCommand(CLI::App* app, CommandTable* table);  // after AddEvalCommands
 // `eval doors` (under the eval group, so after AddEvalCommands) and the `train` group.
 void AddDoorsCommands(CLI::App* app, CommandTable* table);
+// --confidence NAME into `detector`, and its --min-vote (already in it) checked against it:
+// a UsageError for an unknown name, a vote outside [0, 1], or a vote with "score"
+// (doors_commands.cc; `eval doors` and `run doors`).
+void SetDoorConfidence(const std::string& confidence, doors::DetectorOptions* detector);
 
 // "otsv 0.1.0", for `otsv --version`.
 std::string VersionLine();

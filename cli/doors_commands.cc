@@ -93,15 +93,7 @@ int RunEvalOpenDoors(const EvalDoorsArgs& a) {
 // The detector options of both evals, with --confidence and --min-vote checked.
 doors::DetectorOptions DetectorOptionsOf(const EvalDoorsArgs& a) {
   doors::DetectorOptions d = a.options.detector;
-  try {
-    d.confidence = doors::ParseDoorConfidence(a.confidence);
-  } catch (const std::invalid_argument&) {
-    throw UsageError("--confidence: '" + a.confidence + "' unknown (score, vote or verify)");
-  }
-  if (!(d.min_vote >= 0 && d.min_vote <= 1)) throw UsageError("--min-vote: must be in [0, 1]");
-  if (d.min_vote > 0 && d.confidence == doors::DoorConfidence::kScore) {
-    throw UsageError("--min-vote: needs --confidence vote or verify");
-  }
+  SetDoorConfidence(a.confidence, &d);
   return d;
 }
 
@@ -288,6 +280,18 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
     cmd += " --out " + ta->out;
     return RunTrainDoors(*ta, cmd);
   });
+}
+
+void SetDoorConfidence(const std::string& confidence, doors::DetectorOptions* d) {
+  try {
+    d->confidence = doors::ParseDoorConfidence(confidence);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--confidence: '" + confidence + "' unknown (score, vote or verify)");
+  }
+  if (!(d->min_vote >= 0 && d->min_vote <= 1)) throw UsageError("--min-vote: must be in [0, 1]");
+  if (d->min_vote > 0 && d->confidence == doors::DoorConfidence::kScore) {
+    throw UsageError("--min-vote: needs --confidence vote or verify");
+  }
 }
 
 }  // namespace otsv::cli

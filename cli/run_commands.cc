@@ -15,7 +15,8 @@ namespace {
 
 struct RunFlags {
   runner::RunOptions options;
-  std::string out, teach, camera, camera2, image_format = "png", variant = "combination", door_method = "ddmcmc_90";
+  std::string out, teach, camera, camera2, image_format = "png", variant = "combination", door_method = "ddmcmc_90",
+              door_confidence = "score";
 };
 
 void AddCommonFlags(CLI::App* c, RunFlags* f) {
@@ -90,6 +91,7 @@ runner::RunOptions Resolve(RunFlags* f) {
   o.replay_options.variant =
       f->variant == "vision_only" ? pathfollow::Variant::kVisionOnly : pathfollow::Variant::kCombination;
   o.door_detector = doors::DetectorOptionsFor(f->door_method, o.door_detector);
+  SetDoorConfidence(f->door_confidence, &o.door_detector);
   o.pipeline.stop_signal = runner::InstallStopSignals();
   o.pipeline.progress = &std::cerr;
   std::string error;
@@ -181,6 +183,13 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
       ->check(CLI::IsMember({"adaboost", "mcmc", "ddmcmc", "ddmcmc_90"}))
       ->capture_default_str();
   d->add_option("--weights", doors->options.door_weights, "Door weights JSON (otsv train doors); default: the shipped");
+  d->add_option("--confidence", doors->door_confidence,
+                "What MCMC and DDMCMC detections score: score (E), vote (the stumps) or verify (the weights' "
+                "verifier)")
+      ->capture_default_str();
+  d->add_option("--min-vote", doors->options.door_detector.min_vote,
+                "With --confidence vote or verify: track only detections voting at least this")
+      ->capture_default_str();
   d->add_option("--floor-calib", doors->options.floor_calibrations,
                 "Floor calibration of each camera in order (otsv calib floor): doors.csv gets the doors' floor "
                 "positions in its frame");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <numbers>
 
@@ -406,6 +407,13 @@ RunResult RunDoors(const RunOptions& o) {
     const doors::DoorWeights w = doors::ReadDoorWeights(o.door_weights);
     dco.weights_calibrated = w.calibrated ? w : doors::DefaultDoorWeights(true);
     dco.weights_uncalibrated = w.calibrated ? doors::DefaultDoorWeights(false) : w;
+  }
+  // Before any frame: a verifier missing from the weights fails at start, not at the first
+  // detection.
+  if (o.door_detector.confidence == doors::DoorConfidence::kVerify &&
+      (dco.weights_calibrated.verifier.empty() || dco.weights_uncalibrated.verifier.empty())) {
+    throw InputError(o.door_weights.empty() ? std::filesystem::path("the built-in weights") : o.door_weights,
+                     "verifier: none, which --confidence verify needs (otsv train doors trains one)");
   }
   Assembly a = Assemble(o, Mode::kDoors, o.max_frames);
   const io::RunInfo info = a.source->Info();

@@ -14,7 +14,9 @@
 #include <set>
 #include <sstream>
 
+#include "otsv/doors/default_weights.h"
 #include "otsv/doors/floor_calibration.h"
+#include "otsv/doors/weights.h"
 #include "otsv/eval/pathfollow.h"
 #include "otsv/eval/person.h"
 #include "otsv/io/logged_run.h"
@@ -239,6 +241,24 @@ TEST_F(ClosedLoopTest, DoorsThroughTheRunnerAreTheCorridorsDoors) {
   // more.
   EXPECT_GE(static_cast<double>(on_a_door), 0.5 * rows);
   EXPECT_GE(doors_found.size(), 1u);
+}
+
+// run doors --confidence verify with weights that have no verifier: one error naming the
+// file before the source starts, and no output folder.
+TEST_F(ClosedLoopTest, DoorsByTheVerifierNeedWeightsWithOne) {
+  doors::DoorWeights w = doors::DefaultDoorWeights(true);
+  w.verifier.clear();
+  doors::WriteDoorWeights(dir_ / "w.json", w);
+  RunOptions o;
+  o.sim_scenario = "corridor_doors";
+  o.lockstep = true;
+  o.max_frames = 5;
+  o.door_weights = dir_ / "w.json";
+  o.door_detector.confidence = doors::DoorConfidence::kVerify;
+  o.out = dir_ / "doors";
+  const std::string msg = testing::InputErrorOf([&] { RunDoors(o); });
+  EXPECT_NE(msg.find("w.json: verifier: none"), std::string::npos) << msg;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "doors"));
 }
 
 // run doors with a floor calibration file per camera (otsv calib floor) instead of the

@@ -286,10 +286,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                                     " the floor calibration, but this run is " +
                                     (calibrated ? "calibrated" : "uncalibrated"));
   }
-  if (o.detector.confidence == doors::DoorConfidence::kVerify && weights.verifier.empty()) {
-    throw InputError(o.weights.empty() ? fs::path("the built-in weights") : o.weights,
-                     "verifier: none, which --confidence verify needs (otsv train doors trains one)");
-  }
+  doors::RequireVerifier(o.detector, weights, o.weights.empty() ? fs::path("the built-in weights") : o.weights);
 
   DoorEvalSetup setup;
   setup.methods = o.methods;

@@ -184,10 +184,7 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
   if (!weights.calibrated) {
     throw InputError(o.weights, "eval doors --sim: the corridor's cameras are calibrated; these weights are not");
   }
-  if (o.detector.confidence == doors::DoorConfidence::kVerify && weights.verifier.empty()) {
-    throw InputError(o.weights.empty() ? fs::path("the built-in weights") : o.weights,
-                     "verifier: none, which --confidence verify needs (otsv train doors trains one)");
-  }
+  doors::RequireVerifier(o.detector, weights, o.weights.empty() ? fs::path("the built-in weights") : o.weights);
   const auto wall0 = Clock::now();
   std::vector<std::size_t> owned;  // this shard's trials
   for (std::size_t i = 0; i < static_cast<std::size_t>(o.trials); ++i) {

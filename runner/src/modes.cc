@@ -398,6 +398,8 @@ RunResult RunDoors(const RunOptions& o) {
   DoorsCapabilityOptions dco;
   dco.detector = o.door_detector;
   dco.tracker = o.door_tracker;
+  // Where each kind of camera's weights come from, for messages.
+  std::filesystem::path calibrated_source("the built-in weights"), uncalibrated_source("the built-in weights");
   if (o.door_weights.empty()) {
     dco.weights_calibrated = doors::DefaultDoorWeights(true);
     dco.weights_uncalibrated = doors::DefaultDoorWeights(false);
@@ -407,14 +409,12 @@ RunResult RunDoors(const RunOptions& o) {
     const doors::DoorWeights w = doors::ReadDoorWeights(o.door_weights);
     dco.weights_calibrated = w.calibrated ? w : doors::DefaultDoorWeights(true);
     dco.weights_uncalibrated = w.calibrated ? doors::DefaultDoorWeights(false) : w;
+    (w.calibrated ? calibrated_source : uncalibrated_source) = o.door_weights;
   }
   // Before any frame: a verifier missing from the weights fails at start, not at the first
   // detection.
-  if (o.door_detector.confidence == doors::DoorConfidence::kVerify &&
-      (dco.weights_calibrated.verifier.empty() || dco.weights_uncalibrated.verifier.empty())) {
-    throw InputError(o.door_weights.empty() ? std::filesystem::path("the built-in weights") : o.door_weights,
-                     "verifier: none, which --confidence verify needs (otsv train doors trains one)");
-  }
+  doors::RequireVerifier(o.door_detector, dco.weights_calibrated, calibrated_source);
+  doors::RequireVerifier(o.door_detector, dco.weights_uncalibrated, uncalibrated_source);
   Assembly a = Assemble(o, Mode::kDoors, o.max_frames);
   const io::RunInfo info = a.source->Info();
   if (o.floor_calibrations.size() > info.cameras.size()) {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "otsv/base/error.h"
+
 namespace otsv::doors {
 namespace {
 
@@ -160,6 +162,13 @@ const std::vector<Stump>* ReportedStumps(const DetectorOptions& o, const DoorWei
 
 double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights) {
   return ReportedStumps(options, weights) != nullptr ? 0.5 : weights.threshold;
+}
+
+void RequireVerifier(const DetectorOptions& options, const DoorWeights& weights, const std::filesystem::path& source) {
+  const std::vector<Stump>* vote = ReportedStumps(options, weights);
+  if (vote != nullptr && vote->empty()) {
+    throw InputError(source, "verifier: none, which --confidence verify needs (otsv train doors trains one)");
+  }
 }
 
 DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions base) {

@@ -17,6 +17,7 @@
 // excluded from the next search, until the best score is below a threshold (Sec. 5.5).
 
 #include <cstdint>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -97,6 +98,11 @@ DetectorOptions DetectorOptionsFor(const std::string& method, DetectorOptions ba
 // classifier's vote (kAdaboost or kVote with weights that have stumps, kVerify), else the
 // weights' operating threshold on E.
 double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights);
+
+// Throws InputError naming `source` (where the weights came from) when `options` ask for
+// the verifier (kVerify with a chain method) and `weights` have none; callers check before
+// their first image (DetectDoors itself throws std::invalid_argument).
+void RequireVerifier(const DetectorOptions& options, const DoorWeights& weights, const std::filesystem::path& source);
 
 // The best score after each iteration of one chain (Fig. 5.14).
 struct ChainTrace {

@@ -506,23 +506,35 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
   }
   DoorTrainResult r;
   r.images = static_cast<int>(items.size());
-  // DDMCMC with the current weights on every stride-th training image (seeded by
-  // round_seed and the image; min_score and early_stop as DetectorOptions' min_score and
-  // early_stop_fraction); `take` sees each image's detections.
+  // DDMCMC with the current weights on every stride-th training image, one scene per image
+  // and a run per early stop (seeded by round_seed and the image; min_score and each of
+  // early_stops as DetectorOptions' min_score and early_stop_fraction); `take` sees each
+  // run's detections with the index of its early stop.
   auto detect_all = [&](const std::string& what, std::size_t stride, std::uint32_t round_seed, double min_score,
-                        double early_stop, const auto& take) {
+                        const std::vector<double>& early_stops, const auto& take) {
     Progress p("train doors: " + what, (items.size() + stride - 1) / stride, o.progress);
     for (std::size_t k = 0; k < items.size(); k += stride) {
       const LoadedImage im = Load(*items[k], ds, calibrated, o.max_width_px);
       const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
-      doors::DetectorOptions d;
-      d.method = doors::DetectorMethod::kDdmcmc;
-      d.min_score = min_score;
-      d.mcmc.early_stop_fraction = early_stop;
-      d.seed = 7919u * round_seed + static_cast<std::uint32_t>(items[k]->index);
-      take(im, doors::DetectDoors(scene, r.weights, d));
+      for (std::size_t e = 0; e < early_stops.size(); ++e) {
+        doors::DetectorOptions d;
+        d.method = doors::DetectorMethod::kDdmcmc;
+        d.min_score = min_score;
+        d.mcmc.early_stop_fraction = early_stops[e];
+        d.seed = 7919u * round_seed + static_cast<std::uint32_t>(items[k]->index);
+        take(im, doors::DetectDoors(scene, r.weights, d), e);
+      }
       p.Tick();
     }
+  };
+  // A training record's fields that say what it was trained on and how.
+  auto record = [&](nlohmann::json fields) {
+    fields["db"] = o.db.empty() ? std::string("generated") : o.db.string();
+    fields["split"] = o.split;
+    fields["images"] = r.images;
+    fields["command"] = o.command_line;
+    if (o.db.empty()) fields["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
+    return fields;
   };
 
   nlohmann::json training;
@@ -562,8 +574,8 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
     int mined = 0;
     for (int round = 0; round < o.mining_rounds; ++round) {
-      detect_all("hard negatives", o.mining_stride, static_cast<std::uint32_t>(round + 1), 0.0, 0.0,
-                 [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found) {
+      detect_all("hard negatives", o.mining_stride, static_cast<std::uint32_t>(round + 1), 0.0, {0.0},
+                 [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found, std::size_t) {
                    for (const auto& h : found) {
                      double best = 0;
                      for (const auto& g : im.doors) best = std::max(best, LabelIou(h, g, im.image.cols, im.image.rows));
@@ -579,17 +591,12 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
       count();
       r.weights = doors::TrainAdaboost(samples, o.adaboost, calibrated);
     }
-    training = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
-                {"split", o.split},
-                {"images", r.images},
-                {"positives", r.positives},
-                {"negatives", r.negatives},
-                {"rounds", o.adaboost.rounds},
-                {"mining_rounds", o.mining_rounds},
-                {"mining_stride", o.mining_stride},
-                {"mined_negatives", mined},
-                {"command", o.command_line}};
-    if (o.db.empty()) training["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
+    training = record({{"positives", r.positives},
+                       {"negatives", r.negatives},
+                       {"rounds", o.adaboost.rounds},
+                       {"mining_rounds", o.mining_rounds},
+                       {"mining_stride", o.mining_stride},
+                       {"mined_negatives", mined}});
   }
 
   // The verifier (weights.h): the final weights' own detections, with the detector's
@@ -599,19 +606,20 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
   // left out.
   r.weights.verifier.clear();
   if (o.verifier_rounds > 0) {
-    std::vector<doors::TrainingSample> found_samples;
     const double ninety = doors::DetectorOptionsFor("ddmcmc_90", {}).mcmc.early_stop_fraction;
-    for (const double early_stop : {0.0, ninety}) {
-      detect_all(early_stop > 0 ? "verifier (90% stop)" : "verifier", 1, 0, -1.0, early_stop,
-                 [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found) {
-                   const auto matches = MatchDetections(found, im, 0.5);
-                   for (std::size_t k = 0; k < found.size(); ++k) {
-                     if (matches[k] == Match::kIgnored) continue;
-                     found_samples.push_back({found[k].cues, matches[k] == Match::kTp});
-                     (matches[k] == Match::kTp ? r.verifier_doors : r.verifier_non_doors) += 1;
-                   }
-                 });
-    }
+    // Per early stop, so that the samples keep the order of one stop's images after the other's.
+    std::vector<std::vector<doors::TrainingSample>> by_stop(2);
+    detect_all("verifier", 1, 0, -1.0, {0.0, ninety},
+               [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found, std::size_t stop) {
+                 const auto matches = MatchDetections(found, im, 0.5);
+                 for (std::size_t k = 0; k < found.size(); ++k) {
+                   if (matches[k] == Match::kIgnored) continue;
+                   by_stop[stop].push_back({found[k].cues, matches[k] == Match::kTp});
+                   (matches[k] == Match::kTp ? r.verifier_doors : r.verifier_non_doors) += 1;
+                 }
+               });
+    std::vector<doors::TrainingSample> found_samples = std::move(by_stop[0]);
+    found_samples.insert(found_samples.end(), by_stop[1].begin(), by_stop[1].end());
     if (r.verifier_doors == 0 || r.verifier_non_doors == 0) {
       throw InputError(db, "the verifier needs detections on doors and off them; DDMCMC made " +
                                std::to_string(r.verifier_doors) + " and " + std::to_string(r.verifier_non_doors) +
@@ -620,14 +628,8 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     doors::AdaboostOptions vo = o.adaboost;
     vo.rounds = o.verifier_rounds;
     r.weights.verifier = doors::TrainAdaboost(found_samples, vo, calibrated).stumps;
-    nlohmann::json verifier = {{"db", o.db.empty() ? std::string("generated") : o.db.string()},
-                               {"split", o.split},
-                               {"images", r.images},
-                               {"rounds", o.verifier_rounds},
-                               {"doors", r.verifier_doors},
-                               {"non_doors", r.verifier_non_doors},
-                               {"command", o.command_line}};
-    if (o.db.empty()) verifier["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
+    const nlohmann::json verifier =
+        record({{"rounds", o.verifier_rounds}, {"doors", r.verifier_doors}, {"non_doors", r.verifier_non_doors}});
     training["verifier"] = verifier;
   } else {
     training.erase("verifier");

@@ -164,7 +164,7 @@ int RunTrainDoors(const TrainDoorsArgs& a, const std::string& command_line) {
     std::cout << ", the weights of " << o.base_weights.string();
   }
   if (!r.weights.verifier.empty()) {
-    std::cout << "; verifier of " << r.weights.verifier.size() << " stumps from " << r.verifier_doors << " door and "
+    std::cout << "; verifier of " << r.weights.verifier.trees.size() << " trees from " << r.verifier_doors << " door and "
               << r.verifier_non_doors << " non-door detections";
   }
   std::cout << "\nwrote " << a.out << "\n";
@@ -207,7 +207,7 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   ed->add_option("--confidence", ea->confidence,
                  "What MCMC and DDMCMC detections score: score (E, Eq. 5.8, which the chain maximises), vote "
                  "(the trained stumps' Eq. 5.21 on the found door's cues) or verify (the weights' verifier, "
-                 "Eq. 5.21 trained on DDMCMC's detections)")
+                 "boosted trees trained on DDMCMC's detections)")
       ->capture_default_str();
   ed->add_option("--min-vote", eo.detector.min_vote, "With --confidence vote or verify: drop detections voting below this")
       ->capture_default_str();
@@ -259,8 +259,8 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   td->add_option("--weights", ta->base_weights,
                  "Keep these weights (cue weights, stumps) and train only their verifier")
       ->type_name("W.json");
-  td->add_option("--verifier-rounds", to.verifier_rounds,
-                 "Adaboost rounds of the verifier (trained on DDMCMC's detections; 0: none)")
+  td->add_option("--verifier-rounds", to.verifier.rounds,
+                 "Boosting rounds (trees) of the verifier (trained on DDMCMC's detections; 0: none)")
       ->capture_default_str();
   td->add_option("--sim-n", to.sim_n, "Images of the generated database")->capture_default_str();
   td->add_option("--sim-seed", to.sim_seed, "Seed of the generated database")->capture_default_str();
@@ -270,10 +270,13 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
     std::string cmd = "otsv train doors";
     if (!ta->db.empty()) cmd += " --db " + ta->db;
     if (!ta->base_weights.empty()) cmd += " --weights " + ta->base_weights;
-    cmd += " --split " + ta->options.split + " --calibration " + ta->calibration + " --rounds " +
-           std::to_string(ta->options.adaboost.rounds) + " --mining-rounds " +
-           std::to_string(ta->options.mining_rounds) + " --verifier-rounds " +
-           std::to_string(ta->options.verifier_rounds);
+    cmd += " --split " + ta->options.split + " --calibration " + ta->calibration;
+    // With --weights the cue weights are kept, so their rounds are not part of the command.
+    if (ta->base_weights.empty()) {
+      cmd += " --rounds " + std::to_string(ta->options.adaboost.rounds) + " --mining-rounds " +
+             std::to_string(ta->options.mining_rounds);
+    }
+    cmd += " --verifier-rounds " + std::to_string(ta->options.verifier.rounds);
     if (ta->db.empty()) {
       cmd += " --sim-n " + std::to_string(ta->options.sim_n) + " --sim-seed " + std::to_string(ta->options.sim_seed);
     }

@@ -604,8 +604,8 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
   // ranks too: its chains end on less converged hypotheses), labelled as the eval matches
   // them at IoU 0.5 (one-to-one, in order of E); those on doors that count neither way are
   // left out.
-  r.weights.verifier.clear();
-  if (o.verifier_rounds > 0) {
+  r.weights.verifier = {};
+  if (o.verifier.rounds > 0) {
     const double ninety = doors::DetectorOptionsFor("ddmcmc_90", {}).mcmc.early_stop_fraction;
     // Per early stop, so that the samples keep the order of one stop's images after the other's.
     std::vector<std::vector<doors::TrainingSample>> by_stop(2);
@@ -625,11 +625,20 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
                                std::to_string(r.verifier_doors) + " and " + std::to_string(r.verifier_non_doors) +
                                " on the '" + o.split + "' split (--verifier-rounds 0 trains none)");
     }
-    doors::AdaboostOptions vo = o.adaboost;
-    vo.rounds = o.verifier_rounds;
-    r.weights.verifier = doors::TrainAdaboost(found_samples, vo, calibrated).stumps;
-    const nlohmann::json verifier =
-        record({{"rounds", o.verifier_rounds}, {"doors", r.verifier_doors}, {"non_doors", r.verifier_non_doors}});
+    std::vector<doors::CueVector> cues;
+    std::vector<bool> door;
+    for (const auto& sample : found_samples) {
+      cues.push_back(sample.cues);
+      door.push_back(sample.door);
+    }
+    r.weights.verifier = doors::TrainBoostedTrees(cues, door, o.verifier);
+    const nlohmann::json verifier = record({{"model", "gradient-boosted trees"},
+                                            {"rounds", o.verifier.rounds},
+                                            {"depth", o.verifier.depth},
+                                            {"learning_rate", o.verifier.learning_rate},
+                                            {"min_samples_leaf", o.verifier.min_samples_leaf},
+                                            {"doors", r.verifier_doors},
+                                            {"non_doors", r.verifier_non_doors}});
     training["verifier"] = verifier;
   } else {
     training.erase("verifier");

@@ -131,17 +131,17 @@ TEST(DetectDoors, TheVerifyConfidenceScoresTheSameDoorsByTheVerifier) {
   for (std::size_t i = 0; i < verified.size(); ++i) {
     EXPECT_DOUBLE_EQ(verified[i].x_r, scored[i].x_r);
     EXPECT_DOUBLE_EQ(verified[i].y_lt, scored[i].y_lt);
-    EXPECT_NEAR(verified[i].score, 0.5 * (1.0 + w.VerifierMargin(verified[i].cues)), 1e-12);
+    EXPECT_NEAR(verified[i].score, w.VerifierProbability(verified[i].cues), 1e-12);
   }
   EXPECT_GT(HypothesisIou(verified[0], s.door, 320, 240), 0.7);
   EXPECT_GE(verified[0].score, 0.5);
   EXPECT_DOUBLE_EQ(OperatingThreshold(o, w), 0.5);
-  // min_vote applies to the verifier's vote as to the stumps'.
+  // min_vote applies to the verifier's probability as to the stumps' vote.
   o.min_vote = 0.999;
   for (const auto& d : DetectDoors(scene, w, o)) EXPECT_GE(d.score, 0.999);
   o.min_vote = 0;
   DoorWeights without = w;
-  without.verifier.clear();
+  without.verifier = {};
   EXPECT_THROW(DetectDoors(scene, without, o), std::invalid_argument);
   // The line-pair method reports its stumps' vote whatever the confidence.
   o.method = DetectorMethod::kAdaboost;

@@ -166,15 +166,14 @@ TEST_F(EvalDoorsTest, TrainsAVerifierForGivenWeights) {
   EXPECT_DOUBLE_EQ(v.threshold, base.threshold);
   ASSERT_EQ(v.stumps.size(), base.stumps.size());
   EXPECT_DOUBLE_EQ(v.stumps.back().alpha, base.stumps.back().alpha);
-  EXPECT_FALSE(v.verifier.empty());
-  EXPECT_LE(v.verifier.size(), 40u);
+  EXPECT_EQ(v.verifier.trees.size(), 100u);
   EXPECT_GT(r.verifier_doors, 0);
   EXPECT_GT(r.verifier_non_doors, 0);
   const nlohmann::json training = nlohmann::json::parse(v.training_json);
   EXPECT_EQ(training.at("mined_negatives"), nlohmann::json::parse(base.training_json).at("mined_negatives"));
   EXPECT_EQ(training.at("verifier").at("doors"), r.verifier_doors);
 
-  t.verifier_rounds = 0;
+  t.verifier.rounds = 0;
   TrainDoorWeights(t, dir_ / "none.json");
   const doors::DoorWeights none = doors::ReadDoorWeights(dir_ / "none.json");
   EXPECT_TRUE(none.verifier.empty());
@@ -195,9 +194,10 @@ TEST_F(EvalDoorsTest, TrainsAVerifierForGivenWeights) {
 
 // The shipped verifier (trained on seed 7's database) on a database it never saw (seed 3):
 // the same chains' detections, ranked by the verifier, put the doors above the non-doors
-// more often than ranked by E. Measured on seed 1's test split, 60 images at a time, the
-// area under the ROC of detections on doors against the others rose from 0.79-0.93 to
-// 0.86-0.96 in each of 8 slices (README).
+// more often than ranked by E. Measured here: 0.976 against E's 0.860. On seed 1's test
+// split, cut into 8 slices of its images with detections (90 % stop), the area under the
+// ROC of detections on doors against the others was 0.78-0.93 by E, 0.88-0.97 by the
+// stumps of the earlier verifier and 0.91-0.97 by the trees.
 TEST_F(EvalDoorsTest, TheVerifierRanksUnseenDetectionsBetterThanTheScore) {
   DoorEvalOptions o;
   o.sim_n = 60;
@@ -243,7 +243,7 @@ TEST_F(EvalDoorsTest, TheVerifierRanksUnseenDetectionsBetterThanTheScore) {
   for (std::size_t k = 0; k < e.size(); ++k) EXPECT_EQ(e[k].second, v[k].second) << "detection " << k;
   const double auc_e = auc(e), auc_v = auc(v);
   std::cout << "ROC area of the detections' ranking: E " << auc_e << ", verifier " << auc_v << "\n";
-  EXPECT_GT(auc_v, auc_e + 0.02);
+  EXPECT_GT(auc_v, auc_e + 0.05);
   EXPECT_EQ(by_verifier.methods[0].gt_doors, by_score.methods[0].gt_doors);
 }
 

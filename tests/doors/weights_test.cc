@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "otsv/doors/adaboost.h"
@@ -42,23 +43,36 @@ TEST_F(WeightsFileTest, RoundTrips) {
   EXPECT_NE(r.training_json.find("otsv train doors"), std::string::npos);
   // A file without a verifier has no "verifier" key; with one, it reads back.
   EXPECT_EQ(testing::ReadAll(dir_ / "w.json").find("verifier"), std::string::npos);
-  w.verifier = {{5, 0.6, 0.9}, {2, 0.8, -0.2}};
+  // A verifier of two trees: colour < 0.6 -> -0.5, else (edge gradient < 0.8 -> 0.3, else
+  // 0.9); and a single leaf 0.1; bias -0.2.
+  w.verifier.bias = -0.2;
+  w.verifier.trees.resize(2);
+  w.verifier.trees[0].nodes = {{5, 0.6, 1, 2, 0}, {-1, 0, -1, -1, -0.5}, {2, 0.8, 3, 4, 0}, {-1, 0, -1, -1, 0.3},
+                               {-1, 0, -1, -1, 0.9}};
+  w.verifier.trees[1].nodes = {{-1, 0, -1, -1, 0.1}};
   WriteDoorWeights(dir_ / "v.json", w);
   const DoorWeights v = ReadDoorWeights(dir_ / "v.json");
-  ASSERT_EQ(v.verifier.size(), 2u);
-  EXPECT_EQ(v.verifier[0].cue, 5);
-  EXPECT_DOUBLE_EQ(v.verifier[1].threshold, 0.8);
-  EXPECT_DOUBLE_EQ(v.verifier[1].alpha, -0.2);
+  ASSERT_EQ(v.verifier.trees.size(), 2u);
+  ASSERT_EQ(v.verifier.trees[0].nodes.size(), 5u);
+  EXPECT_EQ(v.verifier.trees[0].nodes[2].cue, 2);
+  EXPECT_DOUBLE_EQ(v.verifier.trees[0].nodes[2].threshold, 0.8);
+  EXPECT_EQ(v.verifier.trees[0].nodes[2].right, 4);
+  EXPECT_DOUBLE_EQ(v.verifier.bias, -0.2);
   EXPECT_EQ(v.stumps.size(), 2u);
-  // Its margin (Eq. 5.21 without the sign): colour 0.7 >= 0.6 votes +0.9, edge gradient
-  // 0.5 < 0.8 votes -1 * -0.2; over |0.9| + |-0.2|.
+  // Its probability: 1 / (1 + e^-F), F = bias + the leaves reached.
+  auto p = [](double f) { return 1.0 / (1.0 + std::exp(-f)); };
   CueVector cues{};
   cues[5] = 0.7;
   cues[2] = 0.5;
-  EXPECT_NEAR(v.VerifierMargin(cues), (0.9 + 0.2) / 1.1, 1e-12);
+  EXPECT_NEAR(v.VerifierProbability(cues), p(-0.2 + 0.3 + 0.1), 1e-12);
+  cues[2] = 0.8;  // at the threshold: right
+  EXPECT_NEAR(v.VerifierProbability(cues), p(-0.2 + 0.9 + 0.1), 1e-12);
   cues[5] = 0.1;
-  EXPECT_NEAR(v.VerifierMargin(cues), (-0.9 + 0.2) / 1.1, 1e-12);
-  EXPECT_DOUBLE_EQ(DoorWeights{}.VerifierMargin(cues), 0.0);
+  EXPECT_NEAR(v.VerifierProbability(cues), p(-0.2 - 0.5 + 0.1), 1e-12);
+  EXPECT_DOUBLE_EQ(DoorWeights{}.VerifierProbability(cues), 0.5);
+  // Written and read again, the same bytes.
+  WriteDoorWeights(dir_ / "v2.json", v);
+  EXPECT_EQ(testing::ReadAll(dir_ / "v.json"), testing::ReadAll(dir_ / "v2.json"));
 }
 
 TEST_F(WeightsFileTest, RefusesBadFilesWithOneClearMessage) {
@@ -80,12 +94,28 @@ TEST_F(WeightsFileTest, RefusesBadFilesWithOneClearMessage) {
   EXPECT_NE(InputErrorOf([&] { ReadDoorWeights(Write("zero.json", File(kCues, "[0,0,0,0,0,0,0,0,0,0,0]"))); })
                 .find("all zero"),
             std::string::npos);
-  // A verifier stump naming an unknown cue: the message names the entry.
-  const std::string bad_verifier = InputErrorOf([&] {
-    ReadDoorWeights(Write("ver.json", File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]",
-                                           R"(, "verifier": [{"cue": "knob", "threshold": 0.5, "alpha": 1}])")));
-  });
-  EXPECT_NE(bad_verifier.find("verifier[0].cue: unknown cue 'knob'"), std::string::npos) << bad_verifier;
+  // Bad verifiers: the message names the entry.
+  auto verifier_error = [&](const std::string& name, const std::string& verifier) {
+    return InputErrorOf([&] {
+      ReadDoorWeights(Write(name, File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]", R"(, "verifier": )" + verifier)));
+    });
+  };
+  const std::string head = R"({"model": "gradient-boosted trees", "bias": 0, "trees": )";
+  const std::string unknown = verifier_error(
+      "cue.json", head + R"([[{"cue": "knob", "threshold": 0.5, "left": 1, "right": 2}, {"value": 1}, {"value": 0}]]})");
+  EXPECT_NE(unknown.find("verifier.trees[0][0].cue: unknown cue 'knob'"), std::string::npos) << unknown;
+  // A child that is not a later node (a loop).
+  const std::string loop = verifier_error(
+      "loop.json", head + R"([[{"value": 1}], [{"cue": "width", "threshold": 0.5, "left": 0, "right": 1}, {"value": 0}]]})");
+  EXPECT_NE(loop.find("verifier.trees[1][0].left: must be the index of a later node"), std::string::npos) << loop;
+  const std::string leaf = verifier_error("leaf.json", head + R"([[{"values": 1}]]})");
+  EXPECT_NE(leaf.find("verifier.trees[0][0]: needs a value"), std::string::npos) << leaf;
+  const std::string model = verifier_error("model.json", R"({"model": "forest", "bias": 0, "trees": []})");
+  EXPECT_NE(model.find("verifier.model"), std::string::npos) << model;
+  // The stumps of an earlier build's verifier: refused, saying how to train a new one.
+  const std::string stumps = verifier_error("stumps.json", R"([{"cue": "width", "threshold": 0.5, "alpha": 1}])");
+  EXPECT_NE(stumps.find("verifier: Adaboost stumps"), std::string::npos) << stumps;
+  EXPECT_NE(stumps.find("otsv train doors --weights"), std::string::npos) << stumps;
   // A valid file reads.
   EXPECT_NO_THROW(ReadDoorWeights(Write("ok.json", File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]"))));
 }
@@ -114,7 +144,9 @@ TEST(TrainAdaboost, WeightsTheInformativeCueMost) {
   }
   const DoorWeights w = TrainAdaboost(samples, {}, true);
   for (std::size_t i = 0; i < kNumCues; ++i) {
-    if (i != 4) EXPECT_GT(w.weights[4], w.weights[i]) << i;
+    if (i != 4) {
+      EXPECT_GT(w.weights[4], w.weights[i]) << i;
+    }
   }
   EXPECT_EQ(w.stumps.front().cue, 4);
   EXPECT_NEAR(w.stumps.front().threshold, 0.575, 0.03);

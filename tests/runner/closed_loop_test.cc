@@ -247,7 +247,7 @@ TEST_F(ClosedLoopTest, DoorsThroughTheRunnerAreTheCorridorsDoors) {
 // file before the source starts, and no output folder.
 TEST_F(ClosedLoopTest, DoorsByTheVerifierNeedWeightsWithOne) {
   doors::DoorWeights w = doors::DefaultDoorWeights(true);
-  w.verifier.clear();
+  w.verifier = {};
   doors::WriteDoorWeights(dir_ / "w.json", w);
   RunOptions o;
   o.sim_scenario = "corridor_doors";

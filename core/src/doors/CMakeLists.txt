@@ -7,7 +7,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 configure_file(default_weights.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_weights.cc" @ONLY)
 
 otsv_add_library(doors
-  SOURCES lines.cc door_model.cc cues.cc weights.cc adaboost.cc detector.cc tracker.cc color_model.cc open_door.cc
+  SOURCES lines.cc door_model.cc cues.cc weights.cc adaboost.cc boosted_trees.cc detector.cc tracker.cc color_model.cc open_door.cc
           floor_calibration.cc
           "${CMAKE_CURRENT_BINARY_DIR}/default_weights.cc"
   DEPS otsv::base otsv::geometry otsv::image otsv::klt opencv_core Eigen3::Eigen

@@ -152,21 +152,33 @@ DoorConfidence ParseDoorConfidence(const std::string& name) {
 }
 
 namespace {
-// The stumps whose vote DetectDoors reports as its detections' score; null: E.
-const std::vector<Stump>* ReportedStumps(const DetectorOptions& o, const DoorWeights& weights) {
-  if (o.method != DetectorMethod::kAdaboost && o.confidence == DoorConfidence::kVerify) return &weights.verifier;
+// What DetectDoors reports as its detections' score: E, the stumps' vote or the verifier.
+enum class Reported { kScore, kVote, kVerifier };
+
+Reported ReportedBy(const DetectorOptions& o, const DoorWeights& weights) {
+  if (o.method != DetectorMethod::kAdaboost && o.confidence == DoorConfidence::kVerify) return Reported::kVerifier;
   const bool vote = o.method == DetectorMethod::kAdaboost || o.confidence == DoorConfidence::kVote;
-  return vote && !weights.stumps.empty() ? &weights.stumps : nullptr;
+  return vote && !weights.stumps.empty() ? Reported::kVote : Reported::kScore;
+}
+
+// The vote as 0.5 (1 + margin) and the verifier's probability, both in [0, 1] with 0.5 for
+// "door"; E otherwise.
+double ReportedScore(Reported r, const DoorWeights& weights, const CueVector& cues) {
+  switch (r) {
+    case Reported::kVote: return 0.5 * (1.0 + weights.StumpMargin(cues));
+    case Reported::kVerifier: return weights.VerifierProbability(cues);
+    case Reported::kScore: break;
+  }
+  return weights.Score(cues);
 }
 }  // namespace
 
 double OperatingThreshold(const DetectorOptions& options, const DoorWeights& weights) {
-  return ReportedStumps(options, weights) != nullptr ? 0.5 : weights.threshold;
+  return ReportedBy(options, weights) != Reported::kScore ? 0.5 : weights.threshold;
 }
 
 void RequireVerifier(const DetectorOptions& options, const DoorWeights& weights, const std::filesystem::path& source) {
-  const std::vector<Stump>* vote = ReportedStumps(options, weights);
-  if (vote != nullptr && vote->empty()) {
+  if (ReportedBy(options, weights) == Reported::kVerifier && weights.verifier.empty()) {
     throw InputError(source, "verifier: none, which --confidence verify needs (otsv train doors trains one)");
   }
 }
@@ -275,8 +287,8 @@ DoorHypothesis RunChain(const DoorScene& s, const DoorWeights& weights, Detector
 
 std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& weights, const DetectorOptions& o,
                                         ChainTrace* trace) {
-  const std::vector<Stump>* vote = ReportedStumps(o, weights);
-  if (vote != nullptr && vote->empty()) {
+  const Reported reported = ReportedBy(o, weights);
+  if (reported == Reported::kVerifier && weights.verifier.empty()) {
     throw std::invalid_argument("door confidence 'verify' needs weights with a verifier (otsv train doors adds one)");
   }
   if (o.method == DetectorMethod::kAdaboost) {
@@ -285,7 +297,7 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     for (DoorHypothesis d : LinePairHypotheses(s, {o.mcmc.min_width_px, 0.95})) {
       d.cues = ComputeCues(s, d);
       // Eq. (5.21) as a score in [0, 1]: sign >= 0 is score >= 0.5.
-      d.score = vote != nullptr ? 0.5 * (1.0 + StumpVoteMargin(*vote, d.cues)) : weights.Score(d.cues);
+      d.score = ReportedScore(reported, weights, d.cues);
       if (d.score >= min_score) hyps.push_back(d);
     }
     auto kept = Suppress(std::move(hyps), o.nms_iou, s.width, s.height);
@@ -301,10 +313,10 @@ std::vector<DoorHypothesis> DetectDoors(const DoorScene& s, const DoorWeights& w
     if (d.score <= 0 || d.score < min_score) break;
     found.push_back(d);
   }
-  if (vote != nullptr) {
+  if (reported != Reported::kScore) {
     std::vector<DoorHypothesis> voted;
     for (DoorHypothesis& d : found) {
-      d.score = 0.5 * (1.0 + StumpVoteMargin(*vote, d.cues));
+      d.score = ReportedScore(reported, weights, d.cues);
       if (d.score >= o.min_vote) voted.push_back(d);
     }
     return voted;

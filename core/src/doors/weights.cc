@@ -53,6 +53,75 @@ std::vector<Stump> ParseStumps(const nlohmann::json& j, const std::string& key, 
   return out;
 }
 
+constexpr const char* kVerifierModel = "gradient-boosted trees";
+
+// The "verifier" object (weights.h), if present.
+BoostedTrees ParseVerifier(const nlohmann::json& j, const std::filesystem::path& path) {
+  BoostedTrees out;
+  if (!j.contains("verifier")) return out;
+  const auto& v = j["verifier"];
+  if (v.is_array()) {
+    throw InputError(path, "verifier: Adaboost stumps, the verifier of an earlier build; train it again with "
+                           "otsv train doors --weights FILE --out FILE");
+  }
+  if (!v.is_object() || !v.contains("model") || v["model"] != kVerifierModel) {
+    throw InputError(path, std::string("verifier.model: must be \"") + kVerifierModel + "\"");
+  }
+  if (!v.contains("bias") || !v.contains("trees") || !v["trees"].is_array()) {
+    throw InputError(path, "verifier: needs bias and an array of trees");
+  }
+  out.bias = FiniteNumber(v["bias"], path, "verifier.bias");
+  for (std::size_t t = 0; t < v["trees"].size(); ++t) {
+    const auto& nodes = v["trees"][t];
+    const std::string tree_field = "verifier.trees[" + std::to_string(t) + "]";
+    if (!nodes.is_array() || nodes.empty()) throw InputError(path, tree_field + ": not a non-empty array of nodes");
+    RegressionTree tree;
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const auto& e = nodes[k];
+      const std::string field = tree_field + "[" + std::to_string(k) + "]";
+      TreeNode node;
+      if (e.is_object() && e.contains("value") && !e.contains("cue")) {
+        node.value = FiniteNumber(e["value"], path, field + ".value");
+      } else if (e.is_object() && e.contains("cue") && e["cue"].is_string() && e.contains("threshold") &&
+                 e.contains("left") && e.contains("right")) {
+        node.cue = CueIndex(e["cue"].get<std::string>());
+        if (node.cue < 0) throw InputError(path, field + ".cue: unknown cue '" + e["cue"].get<std::string>() + "'");
+        node.threshold = FiniteNumber(e["threshold"], path, field + ".threshold");
+        for (auto [key, child] : {std::pair{"left", &node.left}, std::pair{"right", &node.right}}) {
+          // Children after their parent: the walk from the root ends at a leaf.
+          if (!e[key].is_number_integer() || e[key].get<std::int64_t>() <= static_cast<std::int64_t>(k) ||
+              e[key].get<std::int64_t>() >= static_cast<std::int64_t>(nodes.size())) {
+            throw InputError(path, field + "." + key + ": must be the index of a later node of the tree");
+          }
+          *child = e[key].get<int>();
+        }
+      } else {
+        throw InputError(path, field + ": needs a value (a leaf) or cue, threshold, left and right (a split)");
+      }
+      tree.nodes.push_back(node);
+    }
+    out.trees.push_back(std::move(tree));
+  }
+  return out;
+}
+
+nlohmann::ordered_json VerifierJson(const BoostedTrees& model) {
+  nlohmann::ordered_json trees = nlohmann::ordered_json::array();
+  for (const RegressionTree& t : model.trees) {
+    nlohmann::ordered_json nodes = nlohmann::ordered_json::array();
+    for (const TreeNode& n : t.nodes) {
+      if (n.cue < 0) {
+        nodes.push_back({{"value", n.value}});
+      } else {
+        nodes.push_back(
+            {{"cue", std::string(CueName(n.cue))}, {"threshold", n.threshold}, {"left", n.left}, {"right", n.right}});
+      }
+    }
+    trees.push_back(nodes);
+  }
+  return {{"model", kVerifierModel}, {"bias", model.bias}, {"trees", trees}};
+}
+
 nlohmann::ordered_json StumpsJson(const std::vector<Stump>& stumps) {
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (const Stump& s : stumps) {
@@ -90,7 +159,9 @@ double DoorWeights::Score(const CueVector& cues) const {
 
 double DoorWeights::StumpMargin(const CueVector& cues) const { return StumpVoteMargin(stumps, cues); }
 
-double DoorWeights::VerifierMargin(const CueVector& cues) const { return StumpVoteMargin(verifier, cues); }
+double DoorWeights::VerifierProbability(const CueVector& cues) const {
+  return verifier.empty() ? 0.5 : verifier.Probability(cues);
+}
 
 DoorWeights ReadDoorWeights(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -145,7 +216,7 @@ DoorWeights ParseDoorWeights(const std::string& text, const std::filesystem::pat
     w.typical_door_score = FiniteNumber(j["typical_door_score"], path, "typical_door_score");
   }
   w.stumps = ParseStumps(j, "stumps", path);
-  w.verifier = ParseStumps(j, "verifier", path);
+  w.verifier = ParseVerifier(j, path);
   if (j.contains("training")) w.training_json = j["training"].dump();
   return w;
 }
@@ -167,7 +238,7 @@ void WriteDoorWeights(const std::filesystem::path& path, const DoorWeights& w) {
   j["typical_door_score"] = w.typical_door_score;
   j["stumps"] = StumpsJson(w.stumps);
   // Only where there is one, so that a file without it reads back and writes the same.
-  if (!w.verifier.empty()) j["verifier"] = StumpsJson(w.verifier);
+  if (!w.verifier.empty()) j["verifier"] = VerifierJson(w.verifier);
   j["training"] = nlohmann::ordered_json::parse(w.training_json);
   WriteFileAtomic(path, j.dump(2) + "\n");
 }

@@ -59,10 +59,10 @@ struct McmcOptions {
 //     method's score. It needs weights with stumps (else the score stays E). The line-pair
 //     vote does better than E at low false-positive rates (README, "Door detection"), and
 //     ranking the chains' detections by it does too.
-//   - kVerify (ours): the same with the weights' verifier (weights.h), the classifier
-//     trained on DDMCMC's own detections; it needs weights with a verifier (DetectDoors
-//     throws std::invalid_argument otherwise). It ranks the chains' detections best
-//     (README).
+//   - kVerify (ours): the weights' verifier (weights.h), gradient-boosted trees trained on
+//     DDMCMC's own detections, as its probability of a door in [0, 1] (>= 0.5: door); it
+//     needs weights with a verifier (DetectDoors throws std::invalid_argument otherwise).
+//     It ranks the chains' detections best (README).
 // With kVote and kVerify the chain still maximises E and the sequential search still
 // stops on E; the classifier only ranks what was found. The line-pair method (kAdaboost)
 // reports its stumps' vote whatever this says.
@@ -76,7 +76,7 @@ struct DetectorOptions {
   DetectorMethod method = DetectorMethod::kDdmcmc;
   McmcOptions mcmc;
   DoorConfidence confidence = DoorConfidence::kScore;
-  // With kVote or kVerify: detections whose vote is below this are dropped (after the
+  // With kVote or kVerify: detections whose vote (or probability) is below this are dropped (after the
   // search, so a dropped door's zone is still excluded from the next chain); 0 keeps all.
   double min_vote = 0.0;
   int max_doors = 3;

@@ -11,14 +11,19 @@
 //    "threshold": t,                          // operating score threshold, in [0, 1]
 //    "typical_door_score": s,                 // median score of the training doors
 //    "stumps": [{"cue": "width", "threshold": x, "alpha": a}, ...],  // Eq. (5.21)
-//    "verifier": [{"cue": ..., "threshold": x, "alpha": a}, ...],    // optional, below
+//    "verifier": {"model": "gradient-boosted trees", "bias": F_0,      // optional, below
+//                 "trees": [[{"cue": "width", "threshold": x, "left": 1, "right": 2},
+//                            {"value": v}, {"value": v}], ...]},
 //    "training": {...}}                       // how they were made (free-form)
 //
-// The verifier (ours) is a second strong classifier of Eq. (5.21), trained by the same
-// Adaboost on the detections that DDMCMC makes on the training images with these weights
-// (a detection matching a labelled door is a door, one matching none is not). The stumps
-// learn doors against line pairs and random hypotheses; the verifier learns them against
-// the hypotheses the chains end on, which maximise E and are the hard negatives.
+// The verifier (ours) is a classifier of the hypotheses the chains end on: gradient-boosted
+// trees (boosted_trees.h; a tree's nodes in order, children after their parent), trained on
+// the detections that DDMCMC makes on the training images with these weights (a detection
+// matching a labelled door is a door, one matching none is not). The stumps learn doors
+// against line pairs and random hypotheses; the verifier learns them against the
+// hypotheses that maximise E, the hard negatives. (The verifier of 2026-12-24 morning was
+// an array of Adaboost stumps; such a file is refused with a message saying how to train
+// it again.)
 //
 // A file whose cue list differs from this build's (weights from another cue set) is
 // refused with a message naming the file and the first differing cue.
@@ -29,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "otsv/doors/boosted_trees.h"
 #include "otsv/doors/door_model.h"
 
 namespace otsv::doors {
@@ -50,7 +56,7 @@ struct DoorWeights {
   double threshold = 0.5;
   double typical_door_score = 0.8;
   std::vector<Stump> stumps;
-  std::vector<Stump> verifier;  // empty: none
+  BoostedTrees verifier;  // empty: none
   std::string training_json = "{}";  // the "training" object, serialised
 
   // All weights 1: the unweighted score of Fig. 5.14.
@@ -60,8 +66,8 @@ struct DoorWeights {
   // The strong classifier's margin sum_n alpha_n h_n(x) / sum_n alpha_n, in [-1, 1]
   // (Eq. 5.21 without the sign).
   double StumpMargin(const CueVector& cues) const;
-  // The same margin of the verifier's stumps.
-  double VerifierMargin(const CueVector& cues) const;
+  // The verifier's probability of a door, in [0, 1]; 0.5 without a verifier.
+  double VerifierProbability(const CueVector& cues) const;
 };
 
 // Throws InputError naming the file (and the field) for a missing or unreadable file,

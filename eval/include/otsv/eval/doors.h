@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "otsv/doors/adaboost.h"
+#include "otsv/doors/boosted_trees.h"
 #include "otsv/doors/detector.h"
 #include "otsv/doors/weights.h"
 #include "otsv/eval/door_dataset.h"
@@ -100,9 +101,9 @@ struct DoorTrainOptions {
   // and its detections away from every door join the non-doors; then train again.
   int mining_rounds = 2;
   int mining_stride = 2;
-  // The verifier (doors/weights.h): Adaboost rounds on the final weights' DDMCMC
-  // detections of every training image; 0 trains none.
-  int verifier_rounds = 40;
+  // The verifier (doors/weights.h): gradient-boosted trees (doors/boosted_trees.h) on the
+  // final weights' DDMCMC detections of every training image; rounds 0 trains none.
+  doors::BoostedTreesOptions verifier;
   // Non-empty: keep this file's cue weights and stumps (and its "training" record) and
   // train only the verifier.
   std::filesystem::path base_weights;

@@ -105,6 +105,7 @@ int RunEvalDoorsCorridor(const EvalDoorsArgs& a) {
   o.scenario = a.sim;
   o.weights = a.weights;
   o.method = a.methods == "all" ? "ddmcmc_90" : a.methods;
+  o.scene = a.options.scene;
   o.detector = DetectorOptionsOf(a);
   o.progress = a.quiet ? nullptr : &std::cerr;
   std::string error;
@@ -211,6 +212,8 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
       ->capture_default_str();
   ed->add_option("--min-vote", eo.detector.min_vote, "With --confidence vote or verify: drop detections voting below this")
       ->capture_default_str();
+  ed->add_flag("--colour-edges", eo.scene.colour_edges,
+               "Canny on the colour image, not the grey one (ours; more door edges, and more false ones)");
   ed->add_option("--max-iterations", eo.detector.mcmc.max_iterations, "Iterations per chain")->capture_default_str();
   ed->add_option("--rejections", eo.detector.mcmc.max_consecutive_rejections,
                  "Stop a chain after this many consecutive rejections")
@@ -259,6 +262,7 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
   td->add_option("--weights", ta->base_weights,
                  "Keep these weights (cue weights, stumps) and train only their verifier")
       ->type_name("W.json");
+  td->add_flag("--colour-edges", to.scene.colour_edges, "Canny on the colour image, not the grey one (ours)");
   td->add_option("--verifier-rounds", to.verifier.rounds,
                  "Boosting rounds (trees) of the verifier (trained on DDMCMC's detections; 0: none)")
       ->capture_default_str();
@@ -277,6 +281,7 @@ void AddDoorsCommands(CLI::App* app, CommandTable* table) {
              std::to_string(ta->options.mining_rounds);
     }
     cmd += " --verifier-rounds " + std::to_string(ta->options.verifier.rounds);
+    if (ta->options.scene.colour_edges) cmd += " --colour-edges";
     if (ta->db.empty()) {
       cmd += " --sim-n " + std::to_string(ta->options.sim_n) + " --sim-seed " + std::to_string(ta->options.sim_seed);
     }

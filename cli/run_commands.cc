@@ -190,6 +190,8 @@ void AddRunCommands(CLI::App* app, CommandTable* table) {
   d->add_option("--min-vote", doors->options.door_detector.min_vote,
                 "With --confidence vote or verify: track only detections voting at least this")
       ->capture_default_str();
+  d->add_flag("--colour-edges", doors->options.door_scene.colour_edges,
+              "Canny on the colour image, not the grey one (ours; more door edges, and more false ones)");
   d->add_option("--floor-calib", doors->options.floor_calibrations,
                 "Floor calibration of each camera in order (otsv calib floor): doors.csv gets the doors' floor "
                 "positions in its frame");

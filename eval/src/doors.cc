@@ -351,7 +351,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
           const auto t0 = Clock::now();
           const double c0 = ThreadCpuSeconds();
           b.im = Load(item, ds, use_calibration, o.max_width_px);
-          b.scene = doors::BuildDoorScene(b.im.image, b.im.calibration);
+          b.scene = doors::BuildDoorScene(b.im.image, b.im.calibration, o.scene);
           b.cpu_s = ThreadCpuSeconds() - c0;
           b.wall_s = Seconds(t0, Clock::now());
           return built.emplace(use_calibration, std::move(b)).first->second;
@@ -460,6 +460,7 @@ DoorEvalResult RunDoorEval(const DoorEvalOptions& o, const fs::path& out_dir) {
                   {"temperature", o.detector.mcmc.temperature},
                   {"confidence", doors::ToString(o.detector.confidence)},
                   {"min_vote", o.detector.min_vote},
+                  {"colour_edges", o.scene.colour_edges},
                   {"seed", o.detector.seed},
                   {"max_width_px", o.max_width_px},
                   {"max_images", o.max_images},
@@ -515,7 +516,7 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     Progress p("train doors: " + what, (items.size() + stride - 1) / stride, o.progress);
     for (std::size_t k = 0; k < items.size(); k += stride) {
       const LoadedImage im = Load(*items[k], ds, calibrated, o.max_width_px);
-      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
+      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration, o.scene);
       for (std::size_t e = 0; e < early_stops.size(); ++e) {
         doors::DetectorOptions d;
         d.method = doors::DetectorMethod::kDdmcmc;
@@ -533,6 +534,7 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     fields["split"] = o.split;
     fields["images"] = r.images;
     fields["command"] = o.command_line;
+    fields["colour_edges"] = o.scene.colour_edges;
     if (o.db.empty()) fields["generated_db"] = {{"n", o.sim_n}, {"seed", o.sim_seed}};
     return fields;
   };
@@ -552,7 +554,7 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
     Progress progress("train doors", items.size(), o.progress);
     for (const DoorImage* item : items) {
       const LoadedImage im = Load(*item, ds, calibrated, o.max_width_px);
-      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration);
+      const doors::DoorScene scene = doors::BuildDoorScene(im.image, im.calibration, o.scene);
       std::vector<DoorHypothesis> gt;
       for (const auto& d : im.doors) {
         if (d.model) gt.push_back(*d.model);

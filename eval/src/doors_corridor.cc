@@ -119,7 +119,7 @@ TrialOutcome RunTrial(const DoorCorridorOptions& o, const doors::DoorWeights& we
         if (labels.back() && labels.back()->fully_visible) passed.insert({c, labels.size() - 1});
       }
       const auto t0 = Clock::now();
-      const doors::DoorScene scene = doors::BuildDoorScene(frame.images[c], calibrations[c]);
+      const doors::DoorScene scene = doors::BuildDoorScene(frame.images[c], calibrations[c], o.scene);
       doors::DetectorOptions d = base;
       d.seed = base.seed * 1000003u + static_cast<std::uint32_t>(2 * k + static_cast<int>(c));
       const std::vector<doors::DoorHypothesis> detections = doors::DetectDoors(scene, weights, d);
@@ -250,6 +250,7 @@ DoorCorridorResult RunDoorCorridorEval(const DoorCorridorOptions& o, const fs::p
               {"method", o.method},
               {"confidence", doors::ToString(o.detector.confidence)},
               {"min_vote", o.detector.min_vote},
+              {"colour_edges", o.scene.colour_edges},
               {"weights", o.weights.empty() ? "shipped (calibrated)" : o.weights.string()},
               {"confirm_frames", o.tracker.confirm_frames},
               {"max_missed_frames", o.tracker.max_missed_frames},

@@ -137,7 +137,7 @@ Decision DoorsCapability::Process(const Frame& frame) {
   std::string listed;
   for (std::size_t c = 0; c < trackers_.size(); ++c) {
     const std::optional<doors::FloorCalibration>& calibration = options_.calibrations[c];
-    const doors::DoorScene scene = doors::BuildDoorScene(frame.images[c], calibration);
+    const doors::DoorScene scene = doors::BuildDoorScene(frame.images[c], calibration, options_.scene);
     doors::DetectorOptions d = options_.detector;
     d.seed = options_.detector.seed * 1000003u + static_cast<std::uint32_t>(frame.seq * 2 + static_cast<std::int64_t>(c));
     const std::vector<doors::DoorHypothesis> found =

@@ -396,6 +396,7 @@ RunResult RunDoors(const RunOptions& o) {
     throw InputError("run doors: " + error);
   }
   DoorsCapabilityOptions dco;
+  dco.scene = o.door_scene;
   dco.detector = o.door_detector;
   dco.tracker = o.door_tracker;
   // Where each kind of camera's weights come from, for messages.

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "otsv/base/error.h"
+#include "otsv/doors/cues.h"
 
 namespace otsv::doors {
 namespace {
@@ -90,8 +91,30 @@ TEST(DetectLines, FindsTheSidesOfARectangle) {
 
 TEST(DetectLines, RefusesATooSmallOrWrongImage) {
   EXPECT_THROW(DetectLines(cv::Mat(20, 20, CV_8UC1, cv::Scalar(0))), InputError);
-  EXPECT_THROW(DetectLines(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0))), InputError);
+  EXPECT_THROW(DetectLines(cv::Mat(240, 320, CV_16UC1, cv::Scalar(0))), InputError);
+  EXPECT_THROW(DetectLines(cv::Mat(240, 320, CV_8UC4, cv::Scalar(0))), InputError);
   EXPECT_THROW(DetectLines(cv::Mat()), InputError);
+}
+
+// A blue door on a red wall of the same brightness (grey 99.6 and 99.3): no edge in the
+// grey image, a strong one in the colour image, which DetectLines takes as it is and
+// BuildDoorScene gives it with CueOptions::colour_edges.
+TEST(DetectLines, FindsAColourEdgeOfEqualBrightnessOnlyInColour) {
+  cv::Mat bgr(240, 320, CV_8UC3, cv::Scalar(40, 60, 200));
+  bgr(cv::Rect(160, 0, 160, 240)).setTo(cv::Scalar(200, 115, 30));
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  auto verticals_near = [](const std::vector<LineSegment>& lines, double x) {
+    int n = 0;
+    for (const auto& l : lines) n += l.DegreesFromVertical() < 1 && l.Length() > 200 && std::abs(l.MeanX() - x) < 1.5;
+    return n;
+  };
+  EXPECT_EQ(verticals_near(DetectLines(grey), 159.5), 0);
+  EXPECT_EQ(verticals_near(DetectLines(bgr), 159.5), 1);
+  CueOptions colour;
+  colour.colour_edges = true;
+  EXPECT_EQ(verticals_near(BuildDoorScene(bgr, std::nullopt).lines, 159.5), 0);
+  EXPECT_EQ(verticals_near(BuildDoorScene(bgr, std::nullopt, colour).lines, 159.5), 1);
 }
 
 TEST(DoorCandidateLines, MergesBrokenEdgesAndKeepsLongOnesAboveTheHorizon) {

@@ -198,7 +198,9 @@ void RunPanningWall(bool revive) {
     }
     // The false detection never becomes a tracked door.
     for (const TrackedDoor& d : doors) {
-      if (d.id != id_a && d.id != id_b) EXPECT_FALSE(d.tracked) << "door " << d.id << " at frame " << k;
+      if (d.id != id_a && d.id != id_b) {
+        EXPECT_FALSE(d.tracked) << "door " << d.id << " at frame " << k;
+      }
     }
     if (k == 15) {
       // B's last detection was at frame 11; frames 12-14 ended it.

@@ -486,7 +486,7 @@ DoorScene BuildDoorScene(const cv::Mat& image, const std::optional<FloorCalibrat
     bgr = image;
     cv::cvtColor(image, s.gray, cv::COLOR_BGR2GRAY);
   }
-  s.lines = DetectLines(s.gray, options.lines);  // throws for a too small image
+  s.lines = DetectLines(options.colour_edges ? bgr : s.gray, options.lines);  // throws for a too small image
   GaussianDerivative(s.gray, &s.gx, &s.gy);
   // |dI/dx|, the largest within one pixel across (see GradAlong), summed down each column.
   s.gx_column_sum = cv::Mat::zeros(s.height + 1, s.width, CV_32F);

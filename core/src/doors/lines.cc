@@ -246,16 +246,18 @@ std::vector<LineSegment> MergeSegments(std::vector<LineSegment> segments, double
   return segments;
 }
 
-std::vector<LineSegment> DetectLines(const cv::Mat& gray, const LineDetectorOptions& options) {
-  if (gray.empty() || gray.type() != CV_8UC1) throw InputError("line detector: the image must be 8-bit grey");
-  if (gray.cols < 32 || gray.rows < 24) {
-    throw InputError("line detector: image " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+std::vector<LineSegment> DetectLines(const cv::Mat& image, const LineDetectorOptions& options) {
+  if (image.empty() || (image.type() != CV_8UC1 && image.type() != CV_8UC3)) {
+    throw InputError("line detector: the image must be 8-bit grey or BGR");
+  }
+  if (image.cols < 32 || image.rows < 24) {
+    throw InputError("line detector: image " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                      " is too small (at least 32x24)");
   }
   std::string error;
   if (!options.Check(&error)) throw InputError("line detector: " + error);
   cv::Mat smooth, edges;
-  cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.canny_blur_sigma);
+  cv::GaussianBlur(image, smooth, cv::Size(0, 0), options.canny_blur_sigma);
   cv::Canny(smooth, edges, options.canny_low, options.canny_high, 3, true);
   std::vector<LineSegment> segments;
   for (const auto& chain : LabelEdges(edges, options.min_edge_length_px)) {

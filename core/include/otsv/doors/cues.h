@@ -64,6 +64,13 @@ struct CueOptions {
   double gap_min_contrast = 10.0;
   // Lines and the door-candidate filter (App. B).
   LineDetectorOptions lines;
+  // Ours: Canny on the colour image instead of the grey one (OpenCV's Canny then takes,
+  // per pixel, the channel of the largest gradient), so that door edges that differ from
+  // the wall in colour more than in brightness (a red door on red brick) become lines. It
+  // finds more doors' edges and more false ones: with the verifier's ranking
+  // (DoorConfidence::kVerify) it finds more doors at every false-positive rate, ranked by
+  // E fewer at low rates (README, "Door detection"); hence off by default.
+  bool colour_edges = false;
   DoorLineOptions door_lines;
 };
 

@@ -75,9 +75,10 @@ std::vector<std::vector<Eigen::Vector2d>> LabelEdges(const cv::Mat& edges, int m
 std::vector<LineSegment> MergeSegments(std::vector<LineSegment> segments, double angle_deg, double gap_px,
                                        double offset_px);
 
-// Algorithm LineDetection on a grey image (CV_8UC1). Throws InputError when the image is
-// empty, not 8-bit grey, or smaller than 32x24 pixels.
-std::vector<LineSegment> DetectLines(const cv::Mat& gray, const LineDetectorOptions& options = {});
+// Algorithm LineDetection on a grey image (CV_8UC1), or on a BGR one (CV_8UC3: Canny's
+// gradient per pixel from the channel where it is largest). Throws InputError when the
+// image is empty, of another type, or smaller than 32x24 pixels.
+std::vector<LineSegment> DetectLines(const cv::Mat& image, const LineDetectorOptions& options = {});
 
 struct DoorLineOptions {
   double max_degrees_from_vertical = 5.0;

@@ -28,6 +28,7 @@
 
 #include "otsv/doors/adaboost.h"
 #include "otsv/doors/boosted_trees.h"
+#include "otsv/doors/cues.h"
 #include "otsv/doors/detector.h"
 #include "otsv/doors/weights.h"
 #include "otsv/eval/door_dataset.h"
@@ -54,6 +55,7 @@ struct DoorEvalOptions {
   int convergence_iterations = 2000;
   int max_images = 0;      // 0: all of the split
   int max_width_px = 320;  // larger images are scaled down to this width first
+  doors::CueOptions scene;  // the scene's lines and cues (colour_edges: --colour-edges)
   doors::DetectorOptions detector;
   int jobs = 1;  // images in parallel
   Shard shard;   // this run's block of the images; a shard leaves the merge to eval merge
@@ -96,6 +98,7 @@ struct DoorTrainOptions {
   bool calibrated = true;
   doors::AdaboostOptions adaboost;
   doors::SampleOptions samples;
+  doors::CueOptions scene;  // as DoorEvalOptions::scene
   int max_width_px = 320;
   // Hard negatives: after training, DDMCMC runs on every mining_stride-th training image
   // and its detections away from every door join the non-doors; then train again.

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "otsv/doors/cues.h"
 #include "otsv/doors/detector.h"
 #include "otsv/doors/tracker.h"
 #include "otsv/eval/output.h"
@@ -40,6 +41,7 @@ struct DoorCorridorOptions {
   // adaboost, mcmc, ddmcmc or ddmcmc_90.
   std::string method = "ddmcmc_90";
   std::filesystem::path weights;  // empty: the shipped calibrated weights
+  doors::CueOptions scene;  // the scene's lines and cues (colour_edges: --colour-edges)
   doors::DetectorOptions detector;
   doors::DoorTrackerOptions tracker;
   double match_iou = 0.5;

@@ -94,6 +94,7 @@ class FollowCapability : public Capability {
 // and otherwise nothing is commanded. Each door that becomes tracked is remembered with
 // where and when it was seen (doors()).
 struct DoorsCapabilityOptions {
+  doors::CueOptions scene;
   doors::DetectorOptions detector;
   doors::DoorTrackerOptions tracker;
   // One per camera of the source; nullopt: uncalibrated (the relative-width cues).

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "otsv/doors/cues.h"
 #include "otsv/doors/detector.h"
 #include "otsv/doors/tracker.h"
 #include "otsv/pathfollow/replay.h"
@@ -67,6 +68,7 @@ struct RunOptions {
   // floor_calibrations[i] when given (`otsv calib floor`; its image size must be the
   // camera's); else simulator cameras the exact floor calibration of their mount
   // (sim::ImageFromRobotFloor), others none (the uncalibrated cues).
+  doors::CueOptions door_scene;
   doors::DetectorOptions door_detector;
   doors::DoorTrackerOptions door_tracker;
   std::filesystem::path door_weights;

@@ -115,6 +115,7 @@ TEST_F(WeightsFileTest, RefusesBadFilesWithOneClearMessage) {
   // The stumps of an earlier build's verifier: refused, saying how to train a new one.
   const std::string stumps = verifier_error("stumps.json", R"([{"cue": "width", "threshold": 0.5, "alpha": 1}])");
   EXPECT_NE(stumps.find("verifier: Adaboost stumps"), std::string::npos) << stumps;
+  EXPECT_NE(stumps.find("delete the file's \"verifier\" entry"), std::string::npos) << stumps;
   EXPECT_NE(stumps.find("otsv train doors --weights"), std::string::npos) << stumps;
   // A valid file reads.
   EXPECT_NO_THROW(ReadDoorWeights(Write("ok.json", File(kCues, "[1,1,1,1,1,1,1,1,1,1,1]"))));

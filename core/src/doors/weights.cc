@@ -61,8 +61,8 @@ BoostedTrees ParseVerifier(const nlohmann::json& j, const std::filesystem::path&
   if (!j.contains("verifier")) return out;
   const auto& v = j["verifier"];
   if (v.is_array()) {
-    throw InputError(path, "verifier: Adaboost stumps, the verifier of an earlier build; train it again with "
-                           "otsv train doors --weights FILE --out FILE");
+    throw InputError(path, "verifier: Adaboost stumps, the verifier of an earlier build; delete the file's "
+                           "\"verifier\" entry, then train a new one with otsv train doors --weights FILE --out FILE");
   }
   if (!v.is_object() || !v.contains("model") || v["model"] != kVerifierModel) {
     throw InputError(path, std::string("verifier.model: must be \"") + kVerifierModel + "\"");

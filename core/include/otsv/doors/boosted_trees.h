@@ -2,8 +2,9 @@
 
 // Gradient-boosted regression trees for a two-class problem (ours; the door verifier of
 // weights.h): Friedman's TreeBoost with the binomial deviance (J. H. Friedman, "Greedy
-// function approximation: a gradient boosting machine", Ann. Statist. 29(5), 2001,
-// Algorithm 5, "LK_TreeBoost" for K = 2). The model is a log-odds
+// function approximation: a gradient boosting machine", Ann. Statist. 29(5), 2001, Sec.
+// 4.5, L2_TreeBoost, here with labels 0/1 and F the log-odds rather than half of it, which
+// turns its leaf step into the one below). The model is a log-odds
 //     F(x) = F_0 + sum_m nu sum_j gamma_jm 1(x in R_jm),   p(door | x) = 1 / (1 + e^-F(x)),
 // with F_0 the training set's log-odds, each tree m fitted by least squares to the
 // residuals y - p(x) (depth `depth`, axis-aligned splits cue < threshold), each leaf's
@@ -14,7 +15,8 @@
 // (DDMCMC's detections on seed 7's simulator database, tested on seed 1's test split,
 // offline through OpenCV's Python binding) its depth-1 to 3 trees reached 0.20-0.32 of the
 // doors at <= 0.05 false positives per image, our Adaboost stumps (Eq. 5.21-5.23) 0.52 and
-// gradient boosting of depth-2 trees 0.58-0.59 (README, "Door detection").
+// scikit-learn's gradient boosting of depth-2 trees 0.58-0.59; this code, trained by
+// `otsv train doors`, 0.558 (README, "Door detection").
 
 #include <vector>
 

@@ -23,7 +23,7 @@
 // against line pairs and random hypotheses; the verifier learns them against the
 // hypotheses that maximise E, the hard negatives. (The verifier of 2026-12-24 morning was
 // an array of Adaboost stumps; such a file is refused with a message saying how to train
-// it again.)
+// a new one: without its "verifier" entry it reads, and otsv train doors --weights adds one.)
 //
 // A file whose cue list differs from this build's (weights from another cue set) is
 // refused with a message naming the file and the first differing cue.

@@ -610,28 +610,27 @@ DoorTrainResult TrainDoorWeights(const DoorTrainOptions& o, const fs::path& out_
   if (o.verifier.rounds > 0) {
     const double ninety = doors::DetectorOptionsFor("ddmcmc_90", {}).mcmc.early_stop_fraction;
     // Per early stop, so that the samples keep the order of one stop's images after the other's.
-    std::vector<std::vector<doors::TrainingSample>> by_stop(2);
+    std::vector<std::vector<doors::CueVector>> cues_by_stop(2);
+    std::vector<std::vector<bool>> door_by_stop(2);
     detect_all("verifier", 1, 0, -1.0, {0.0, ninety},
                [&](const LoadedImage& im, const std::vector<DoorHypothesis>& found, std::size_t stop) {
                  const auto matches = MatchDetections(found, im, 0.5);
                  for (std::size_t k = 0; k < found.size(); ++k) {
                    if (matches[k] == Match::kIgnored) continue;
-                   by_stop[stop].push_back({found[k].cues, matches[k] == Match::kTp});
-                   (matches[k] == Match::kTp ? r.verifier_doors : r.verifier_non_doors) += 1;
+                   cues_by_stop[stop].push_back(found[k].cues);
+                   door_by_stop[stop].push_back(matches[k] == Match::kTp);
                  }
                });
-    std::vector<doors::TrainingSample> found_samples = std::move(by_stop[0]);
-    found_samples.insert(found_samples.end(), by_stop[1].begin(), by_stop[1].end());
+    std::vector<doors::CueVector> cues = std::move(cues_by_stop[0]);
+    cues.insert(cues.end(), cues_by_stop[1].begin(), cues_by_stop[1].end());
+    std::vector<bool> door = std::move(door_by_stop[0]);
+    door.insert(door.end(), door_by_stop[1].begin(), door_by_stop[1].end());
+    r.verifier_doors = static_cast<int>(std::count(door.begin(), door.end(), true));
+    r.verifier_non_doors = static_cast<int>(door.size()) - r.verifier_doors;
     if (r.verifier_doors == 0 || r.verifier_non_doors == 0) {
       throw InputError(db, "the verifier needs detections on doors and off them; DDMCMC made " +
                                std::to_string(r.verifier_doors) + " and " + std::to_string(r.verifier_non_doors) +
                                " on the '" + o.split + "' split (--verifier-rounds 0 trains none)");
-    }
-    std::vector<doors::CueVector> cues;
-    std::vector<bool> door;
-    for (const auto& sample : found_samples) {
-      cues.push_back(sample.cues);
-      door.push_back(sample.door);
     }
     r.weights.verifier = doors::TrainBoostedTrees(cues, door, o.verifier);
     const nlohmann::json verifier = record({{"model", "gradient-boosted trees"},
